@@ -1,0 +1,43 @@
+//! `densify`: the command-line tool. Parses arguments, sets up logging, and calls the
+//! library; each subcommand lives in its own file.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+mod info;
+
+/// Level-of-detail sets that keep what matters.
+#[derive(Parser)]
+#[command(name = "densify", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print counts, topology, bounding box and validation findings of a mesh.
+    Info(info::Args),
+}
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match cli.command {
+        Command::Info(a) => info::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("densify: {e}");
+            ExitCode::from(1)
+        }
+    }
+}

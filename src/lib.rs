@@ -1,0 +1,18 @@
+//! # densify
+//!
+//! Level-of-detail sets that keep what matters. densify finds regions of interest on a
+//! mesh with a neural gas, freezes the faces around them, and simplifies everything
+//! else by quadric edge collapse to an exact face budget.
+//!
+//! Module map (dependencies point downwards only):
+//!
+//! - [`mesh`]: the indexed triangle mesh, topology, rings, validation and file formats.
+//!   Knows no algorithm.
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod mesh;
+
+pub use error::{Error, Result};
+pub use mesh::Mesh;

@@ -1,0 +1,517 @@
+//! Adjacency of a triangle mesh, built once in O(V + F).
+//!
+//! Everything here works on weld ids (see [`crate::mesh`]), so attribute seams do not
+//! show up as boundaries. Outline:
+//!
+//! 1. vertex → faces as a compressed sparse row table (counting sort by vertex);
+//! 2. undirected edges: the three half-edges of every face are bucketed by their
+//!    smaller endpoint (counting sort again), and within a bucket — a vertex's handful
+//!    of neighbours — equal larger endpoints are merged; edge → faces in CSR form;
+//! 3. classification: boundary edges (one face), non-manifold edges (three or more),
+//!    inconsistently oriented edges (two faces traversing it the same way), and
+//!    non-manifold vertices (incident faces forming more than one fan around it);
+//! 4. boundary loops by walking boundary half-edges, face-connected components by
+//!    union–find over vertices, and the Euler characteristic V − E + F of the
+//!    referenced vertices.
+
+use super::Mesh;
+use crate::{Error, Result};
+
+/// Adjacency tables of a mesh. Vertex indices are weld ids in `0..vertex_count`.
+#[derive(Debug, Clone)]
+pub struct Topology {
+    /// Welded faces (every index is a weld id).
+    pub faces: Vec<[u32; 3]>,
+    vf_offsets: Vec<u32>,
+    vf_faces: Vec<u32>,
+    /// Unique undirected edges, `[a, b]` with `a < b`, sorted.
+    pub edges: Vec<[u32; 2]>,
+    ef_offsets: Vec<u32>,
+    ef_faces: Vec<u32>,
+    /// For each face, the edge index of its sides `(v0,v1)`, `(v1,v2)`, `(v2,v0)`.
+    pub face_edges: Vec<[u32; 3]>,
+    /// Indices of edges with exactly one incident face.
+    pub boundary_edges: Vec<u32>,
+    /// Indices of edges with three or more incident faces.
+    pub non_manifold_edges: Vec<u32>,
+    /// Indices of two-face edges whose faces traverse them in the same direction.
+    pub inconsistent_edges: Vec<u32>,
+    /// Weld ids of vertices whose incident faces do not form a single fan.
+    pub non_manifold_vertices: Vec<u32>,
+    /// Boundary loops as vertex sequences (weld ids), in walking order.
+    pub boundary_loops: Vec<Vec<u32>>,
+    /// Component index of every face.
+    pub face_component: Vec<u32>,
+    /// Number of face-connected components (faces sharing a vertex are connected).
+    pub component_count: usize,
+    /// Number of distinct weld ids referenced by faces.
+    pub referenced_vertices: usize,
+}
+
+impl Topology {
+    /// Builds the tables. Fails only on a face index outside the vertex range.
+    pub fn build(mesh: &Mesh) -> Result<Topology> {
+        let n = mesh.positions.len();
+        if !mesh.weld.is_empty() && mesh.weld.len() != n {
+            return Err(Error::input(format!(
+                "weld table has {} entries for {} vertices",
+                mesh.weld.len(),
+                n
+            )));
+        }
+        for (fi, f) in mesh.faces.iter().enumerate() {
+            for &v in f {
+                if v as usize >= n {
+                    return Err(Error::input(format!(
+                        "face {fi} refers to vertex {v}, but the mesh has {n} vertices"
+                    )));
+                }
+            }
+        }
+        if let Some(&w) = mesh.weld.iter().find(|&&w| w as usize >= n) {
+            return Err(Error::input(format!("weld id {w} out of range")));
+        }
+        let faces = mesh.welded_faces();
+        Ok(Self::from_welded(n, faces))
+    }
+
+    fn from_welded(n: usize, faces: Vec<[u32; 3]>) -> Topology {
+        // 1. vertex -> faces.
+        let mut vf_offsets = vec![0u32; n + 1];
+        for f in &faces {
+            for &v in f {
+                vf_offsets[v as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            vf_offsets[i + 1] += vf_offsets[i];
+        }
+        let mut fill = vf_offsets.clone();
+        let mut vf_faces = vec![0u32; faces.len() * 3];
+        for (fi, f) in faces.iter().enumerate() {
+            for &v in f {
+                vf_faces[fill[v as usize] as usize] = fi as u32;
+                fill[v as usize] += 1;
+            }
+        }
+        let referenced_vertices = (0..n)
+            .filter(|&v| vf_offsets[v + 1] > vf_offsets[v])
+            .count();
+
+        // 2. edges: bucket half-edges by smaller endpoint.
+        let mut b_offsets = vec![0u32; n + 1];
+        for f in &faces {
+            for k in 0..3 {
+                let (a, b) = (f[k], f[(k + 1) % 3]);
+                if a != b {
+                    b_offsets[a.min(b) as usize + 1] += 1;
+                }
+            }
+        }
+        for i in 0..n {
+            b_offsets[i + 1] += b_offsets[i];
+        }
+        let mut bfill = b_offsets.clone();
+        // (larger endpoint, face, side)
+        let mut bucket = vec![(0u32, 0u32, 0u8); b_offsets[n] as usize];
+        for (fi, f) in faces.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (f[k], f[(k + 1) % 3]);
+                if a != b {
+                    let lo = a.min(b) as usize;
+                    bucket[bfill[lo] as usize] = (a.max(b), fi as u32, k as u8);
+                    bfill[lo] += 1;
+                }
+            }
+        }
+        let mut edges = Vec::new();
+        let mut ef_offsets = vec![0u32];
+        let mut ef_faces = Vec::new();
+        let mut face_edges = vec![[u32::MAX; 3]; faces.len()];
+        for lo in 0..n {
+            let s = &mut bucket[b_offsets[lo] as usize..b_offsets[lo + 1] as usize];
+            // Buckets hold a vertex's neighbours: a few entries, so sorting is linear in
+            // practice. Sort by (hi, face, side) for determinism.
+            s.sort_unstable();
+            let mut i = 0;
+            while i < s.len() {
+                let hi = s[i].0;
+                let e = edges.len() as u32;
+                edges.push([lo as u32, hi]);
+                let start = ef_faces.len();
+                while i < s.len() && s[i].0 == hi {
+                    let (_, fi, k) = s[i];
+                    // A face with a repeated vertex ([a, b, a]) lists one edge twice:
+                    // record the face once. Entries are sorted by face.
+                    if ef_faces[start..].last() != Some(&fi) {
+                        ef_faces.push(fi);
+                    }
+                    face_edges[fi as usize][k as usize] = e;
+                    i += 1;
+                }
+                ef_offsets.push(ef_faces.len() as u32);
+            }
+        }
+
+        let mut t = Topology {
+            faces,
+            vf_offsets,
+            vf_faces,
+            edges,
+            ef_offsets,
+            ef_faces,
+            face_edges,
+            boundary_edges: Vec::new(),
+            non_manifold_edges: Vec::new(),
+            inconsistent_edges: Vec::new(),
+            non_manifold_vertices: Vec::new(),
+            boundary_loops: Vec::new(),
+            face_component: Vec::new(),
+            component_count: 0,
+            referenced_vertices,
+        };
+        t.classify_edges();
+        t.find_non_manifold_vertices();
+        t.walk_boundary_loops();
+        t.find_components();
+        t
+    }
+
+    /// Number of vertex slots (weld ids range over `0..vertex_count`).
+    pub fn vertex_count(&self) -> usize {
+        self.vf_offsets.len() - 1
+    }
+
+    /// Faces incident to weld vertex `v`.
+    #[inline]
+    pub fn vertex_faces(&self, v: u32) -> &[u32] {
+        let v = v as usize;
+        &self.vf_faces[self.vf_offsets[v] as usize..self.vf_offsets[v + 1] as usize]
+    }
+
+    /// Faces incident to edge `e`.
+    #[inline]
+    pub fn edge_faces(&self, e: u32) -> &[u32] {
+        let e = e as usize;
+        &self.ef_faces[self.ef_offsets[e] as usize..self.ef_offsets[e + 1] as usize]
+    }
+
+    /// Distinct neighbours of weld vertex `v`, ascending, appended to `out` (cleared first).
+    pub fn vertex_neighbours(&self, v: u32, out: &mut Vec<u32>) {
+        out.clear();
+        for &f in self.vertex_faces(v) {
+            for &w in &self.faces[f as usize] {
+                if w != v {
+                    out.push(w);
+                }
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+    }
+
+    /// Whether edge `e` has exactly one incident face.
+    pub fn is_boundary_edge(&self, e: u32) -> bool {
+        self.edge_faces(e).len() == 1
+    }
+
+    /// Euler characteristic V − E + F over referenced vertices.
+    pub fn euler_characteristic(&self) -> i64 {
+        self.referenced_vertices as i64 - self.edges.len() as i64 + self.faces.len() as i64
+    }
+
+    /// Whether every edge has one or two faces, consistently oriented, and every vertex
+    /// is a single fan.
+    pub fn is_manifold(&self) -> bool {
+        self.non_manifold_edges.is_empty()
+            && self.non_manifold_vertices.is_empty()
+            && self.inconsistent_edges.is_empty()
+    }
+
+    /// Whether the mesh is manifold and has no boundary.
+    pub fn is_closed_manifold(&self) -> bool {
+        self.is_manifold() && self.boundary_edges.is_empty()
+    }
+
+    /// Genus, defined for a single connected manifold surface:
+    /// g = (2 − χ − b) / 2 with b boundary loops.
+    pub fn genus(&self) -> Option<i64> {
+        if self.component_count != 1 || !self.is_manifold() {
+            return None;
+        }
+        let twice = 2 - self.euler_characteristic() - self.boundary_loops.len() as i64;
+        (twice >= 0 && twice % 2 == 0).then_some(twice / 2)
+    }
+
+    fn classify_edges(&mut self) {
+        for e in 0..self.edges.len() as u32 {
+            let fs = self.edge_faces(e);
+            match fs.len() {
+                1 => self.boundary_edges.push(e),
+                2 => {
+                    let [a, b] = self.edges[e as usize];
+                    let d0 = directed(&self.faces[fs[0] as usize], a, b);
+                    let d1 = directed(&self.faces[fs[1] as usize], a, b);
+                    if d0 == d1 {
+                        self.inconsistent_edges.push(e);
+                    }
+                }
+                _ => self.non_manifold_edges.push(e),
+            }
+        }
+    }
+
+    fn find_non_manifold_vertices(&mut self) {
+        let mut on_nm_edge = vec![false; self.vertex_count()];
+        for &e in &self.non_manifold_edges {
+            let [a, b] = self.edges[e as usize];
+            on_nm_edge[a as usize] = true;
+            on_nm_edge[b as usize] = true;
+        }
+        let mut parent: Vec<usize> = Vec::new();
+        let mut others: Vec<(u32, usize)> = Vec::new();
+        for v in 0..self.vertex_count() as u32 {
+            let fs = self.vertex_faces(v);
+            if fs.is_empty() {
+                continue;
+            }
+            if on_nm_edge[v as usize] {
+                self.non_manifold_vertices.push(v);
+                continue;
+            }
+            // Union faces around v that share a second vertex w (i.e. the edge v–w).
+            parent.clear();
+            parent.extend(0..fs.len());
+            others.clear();
+            for (i, &f) in fs.iter().enumerate() {
+                for &w in &self.faces[f as usize] {
+                    if w != v {
+                        others.push((w, i));
+                    }
+                }
+            }
+            others.sort_unstable();
+            for pair in others.windows(2) {
+                if pair[0].0 == pair[1].0 {
+                    union(&mut parent, pair[0].1, pair[1].1);
+                }
+            }
+            let root = find(&mut parent, 0);
+            if (1..fs.len()).any(|i| find(&mut parent, i) != root) {
+                self.non_manifold_vertices.push(v);
+            }
+        }
+    }
+
+    fn walk_boundary_loops(&mut self) {
+        // Boundary half-edges a -> b in the direction of their single face.
+        let n = self.vertex_count();
+        let mut out_offsets = vec![0u32; n + 1];
+        let mut half: Vec<(u32, u32)> = Vec::with_capacity(self.boundary_edges.len());
+        for &e in &self.boundary_edges {
+            let [a, b] = self.edges[e as usize];
+            let f = &self.faces[self.edge_faces(e)[0] as usize];
+            let (s, t) = if directed(f, a, b) { (a, b) } else { (b, a) };
+            half.push((s, t));
+        }
+        half.sort_unstable();
+        for &(s, _) in &half {
+            out_offsets[s as usize + 1] += 1;
+        }
+        for i in 0..n {
+            out_offsets[i + 1] += out_offsets[i];
+        }
+        let mut used = vec![false; half.len()];
+        let mut next_unused = out_offsets.clone();
+        let mut take = |v: u32, used: &mut Vec<bool>| -> Option<usize> {
+            let v = v as usize;
+            while next_unused[v] < out_offsets[v + 1] {
+                let i = next_unused[v] as usize;
+                next_unused[v] += 1;
+                if !used[i] {
+                    used[i] = true;
+                    return Some(i);
+                }
+            }
+            None
+        };
+        for start in 0..half.len() {
+            if used[start] {
+                continue;
+            }
+            used[start] = true;
+            let mut lp = vec![half[start].0];
+            let mut cur = half[start].1;
+            while cur != half[start].0 {
+                lp.push(cur);
+                match take(cur, &mut used) {
+                    Some(i) => cur = half[i].1,
+                    None => break,
+                }
+            }
+            self.boundary_loops.push(lp);
+        }
+    }
+
+    fn find_components(&mut self) {
+        let n = self.vertex_count();
+        let mut parent: Vec<usize> = (0..n).collect();
+        for f in &self.faces {
+            union(&mut parent, f[0] as usize, f[1] as usize);
+            union(&mut parent, f[0] as usize, f[2] as usize);
+        }
+        let mut label = vec![u32::MAX; n];
+        let mut count = 0u32;
+        self.face_component = self
+            .faces
+            .iter()
+            .map(|f| {
+                let r = find(&mut parent, f[0] as usize);
+                if label[r] == u32::MAX {
+                    label[r] = count;
+                    count += 1;
+                }
+                label[r]
+            })
+            .collect();
+        self.component_count = count as usize;
+    }
+}
+
+/// Whether face `f` traverses `a -> b` (as opposed to `b -> a`).
+#[inline]
+fn directed(f: &[u32; 3], a: u32, b: u32) -> bool {
+    (0..3).any(|k| f[k] == a && f[(k + 1) % 3] == b)
+}
+
+pub(crate) fn find(parent: &mut [usize], mut x: usize) -> usize {
+    while parent[x] != x {
+        parent[x] = parent[parent[x]];
+        x = parent[x];
+    }
+    x
+}
+
+pub(crate) fn union(parent: &mut [usize], a: usize, b: usize) {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    if ra != rb {
+        // Smaller root wins: deterministic labels.
+        let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+        parent[hi] = lo;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two triangles forming a square:
+    /// ```text
+    /// 3---2
+    /// | / |
+    /// 0---1
+    /// ```
+    fn square() -> Mesh {
+        Mesh::from_triangles(
+            vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [1.0, 1.0, 0.0],
+                [0.0, 1.0, 0.0],
+            ],
+            vec![[0, 1, 2], [0, 2, 3]],
+        )
+    }
+
+    fn tetrahedron() -> Mesh {
+        Mesh::from_triangles(
+            vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, 0.0, 1.0],
+            ],
+            vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
+        )
+    }
+
+    #[test]
+    fn square_has_one_loop_of_four() {
+        let t = Topology::build(&square()).unwrap();
+        assert_eq!(t.edges.len(), 5);
+        assert_eq!(t.boundary_edges.len(), 4);
+        assert_eq!(t.boundary_loops, vec![vec![0, 1, 2, 3]]);
+        assert_eq!(t.euler_characteristic(), 1);
+        assert_eq!(t.genus(), Some(0));
+        assert!(t.is_manifold());
+        assert_eq!(t.edge_faces(t.face_edges[0][2]), &[0, 1]);
+    }
+
+    #[test]
+    fn tetrahedron_is_closed_genus_zero() {
+        let t = Topology::build(&tetrahedron()).unwrap();
+        assert_eq!(t.edges.len(), 6);
+        assert!(t.is_closed_manifold());
+        assert_eq!(t.euler_characteristic(), 2);
+        assert_eq!(t.genus(), Some(0));
+        assert_eq!(t.component_count, 1);
+    }
+
+    #[test]
+    fn three_faces_on_an_edge_are_non_manifold() {
+        let mut m = square();
+        m.positions.push([0.5, 0.5, 1.0]);
+        m.faces.push([0, 2, 4]);
+        let t = Topology::build(&m).unwrap();
+        assert_eq!(t.non_manifold_edges.len(), 1);
+        assert_eq!(t.non_manifold_vertices, vec![0, 2]);
+        assert_eq!(t.genus(), None);
+    }
+
+    #[test]
+    fn bowtie_vertex_is_non_manifold() {
+        let m = Mesh::from_triangles(
+            vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [1.0, 1.0, 0.0],
+                [-1.0, 0.0, 0.0],
+                [-1.0, -1.0, 0.0],
+            ],
+            vec![[0, 1, 2], [0, 3, 4]],
+        );
+        let t = Topology::build(&m).unwrap();
+        assert!(t.non_manifold_edges.is_empty());
+        assert_eq!(t.non_manifold_vertices, vec![0]);
+        assert_eq!(t.component_count, 1);
+        assert_eq!(t.boundary_loops.len(), 2);
+    }
+
+    #[test]
+    fn flipped_neighbour_is_inconsistent() {
+        let mut m = square();
+        m.faces[1] = [0, 3, 2];
+        let t = Topology::build(&m).unwrap();
+        assert_eq!(t.inconsistent_edges.len(), 1);
+    }
+
+    #[test]
+    fn seams_are_welded_away() {
+        // The square with vertex 2 split into 2 and 4 (same position, other UV).
+        let mut m = square();
+        m.positions.push([1.0, 1.0, 0.0]);
+        m.faces[1] = [0, 4, 3];
+        m.weld = vec![0, 1, 2, 3, 2];
+        let t = Topology::build(&m).unwrap();
+        assert_eq!(t.boundary_edges.len(), 4);
+        assert_eq!(t.referenced_vertices, 4);
+    }
+
+    #[test]
+    fn out_of_range_index_is_an_error() {
+        let mut m = square();
+        m.faces[0][1] = 9;
+        let e = Topology::build(&m).unwrap_err().to_string();
+        assert!(e.contains("face 0 refers to vertex 9"), "{e}");
+    }
+}

@@ -8,11 +8,13 @@
 //!
 //! - [`mesh`]: the indexed triangle mesh, topology, rings, validation and file formats.
 //!   Knows no algorithm.
+//! - [`sample`]: the embedded sample mesh (the Stanford Bunny).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod error;
 pub mod mesh;
+pub mod sample;
 
 pub use error::{Error, Result};
 pub use mesh::Mesh;

@@ -18,6 +18,7 @@
 //! primitives concatenated). Split copies that a reader has to add for seams are
 //! appended after them, and their weld id points back at the file vertex.
 
+pub mod io;
 pub mod rings;
 pub mod topology;
 pub mod validate;

@@ -14,9 +14,13 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    // Placeholder loader until the file formats land: the info command is wired to the
-    // library's reader in the formats module.
-    let (name, mesh): (String, Mesh) = crate_load(args.mesh.as_deref())?;
+    let (name, mesh): (String, Mesh) = match args.mesh.as_deref() {
+        Some(p) => (p.display().to_string(), densify::mesh::io::read(p)?),
+        None => (
+            "embedded sample: Stanford bunny".to_string(),
+            densify::sample::bunny(),
+        ),
+    };
     let topo = Topology::build(&mesh)?;
     let report = validate(&mesh);
     let (lo, hi) = mesh.bbox().unwrap_or(([0.0; 3], [0.0; 3]));
@@ -106,15 +110,5 @@ fn yes(b: bool) -> &'static str {
         "yes"
     } else {
         "no"
-    }
-}
-
-fn crate_load(path: Option<&std::path::Path>) -> Result<(String, Mesh)> {
-    match path {
-        Some(p) => Err(densify::Error::input(format!(
-            "{}: reading files is not wired yet",
-            p.display()
-        ))),
-        None => Err(densify::Error::input("no mesh given")),
     }
 }

@@ -52,7 +52,7 @@ pub fn run(args: Args) -> Result<()> {
             "{}",
             serde_json::to_string_pretty(&v).expect("JSON of plain values")
         );
-        return Ok(());
+        return reject_fatal(&name, &report);
     }
     println!("{name}");
     println!(
@@ -102,7 +102,19 @@ pub fn run(args: Args) -> Result<()> {
             println!("    {count:>8} × {kind} (first: {first})");
         }
     }
-    Ok(())
+    reject_fatal(&name, &report)
+}
+
+/// After the report is printed: a mesh that no algorithm can use (NaN coordinates,
+/// bad indices) is invalid input, exit status 1.
+fn reject_fatal(name: &str, report: &densify::mesh::Report) -> Result<()> {
+    match report.first_fatal() {
+        Some(f) => Err(densify::Error::input(format!(
+            "{name}: {f} ({} fatal findings)",
+            report.findings.iter().filter(|f| f.is_fatal()).count()
+        ))),
+        None => Ok(()),
+    }
 }
 
 fn yes(b: bool) -> &'static str {

@@ -49,6 +49,16 @@ const IDENTITY: M4 = [
 /// Reads glTF JSON or GLB. `base` is the folder for external buffers.
 pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mesh> {
     let err = |m: String| parse_error(path, None, m);
+    // The gltf crate (1.4) underflows on a GLB whose declared length is below the
+    // 12-byte header; check that here.
+    if let Some(len) = bytes.strip_prefix(b"glTF").and_then(|b| b.get(4..8)) {
+        let len = u32::from_le_bytes([len[0], len[1], len[2], len[3]]);
+        if len < 12 {
+            return Err(err(format!(
+                "GLB header declares a length of {len} bytes, less than the header itself"
+            )));
+        }
+    }
     let g = gltf::Gltf::from_slice(bytes).map_err(|e| err(format!("invalid glTF: {e}")))?;
     let doc = &g.document;
     let buffers = load_buffers(doc, g.blob.as_deref(), path, base)?;

@@ -168,6 +168,9 @@ pub fn parse(bytes: &[u8], format: Format, name: &Path) -> Result<Mesh> {
 }
 
 fn parse_with_base(bytes: &[u8], format: Format, name: &Path, base: Option<&Path>) -> Result<Mesh> {
+    if bytes.iter().all(u8::is_ascii_whitespace) {
+        return Err(parse_error(name, None, "the file is empty"));
+    }
     let mesh = match format {
         Format::Obj => obj::read(bytes, name)?,
         Format::Gltf | Format::Glb => gltf::read(bytes, name, base)?,
@@ -175,6 +178,13 @@ fn parse_with_base(bytes: &[u8], format: Format, name: &Path, base: Option<&Path
         Format::Off => off::read(bytes, name)?,
         Format::Stl => stl::read(bytes, name)?,
     };
+    if mesh.positions.is_empty() {
+        return Err(parse_error(
+            name,
+            None,
+            format!("no vertices found (read as {format:?})"),
+        ));
+    }
     log::debug!(
         "{}: {:?}, {} vertices ({} in the file), {} faces",
         name.display(),

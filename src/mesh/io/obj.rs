@@ -253,10 +253,15 @@ fn resolve(ctx: &Ctx, tok: &[u8], count: usize, kind: usize) -> Result<(u32, boo
         .ok()
         .and_then(|s| s.parse().ok())
         .ok_or_else(|| {
-            ctx.err(format!(
-                "{what} index `{}` is not an integer",
-                text::show(tok)
-            ))
+            let digits = tok.strip_prefix(b"-").unwrap_or(tok);
+            if !digits.is_empty() && digits.iter().all(u8::is_ascii_digit) {
+                ctx.err(format!("{what} index {} out of range", text::show(tok)))
+            } else {
+                ctx.err(format!(
+                    "{what} index `{}` is not an integer",
+                    text::show(tok)
+                ))
+            }
         })?;
     if i > 0 {
         if i > u32::MAX as i64 / 2 {

@@ -68,7 +68,10 @@ fn awkward_floats(n: usize) -> Vec<f32> {
 }
 
 fn tmp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("densify-rt-{tag}-{}", std::process::id()));
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let n = N.fetch_add(1, Ordering::Relaxed);
+    let d = std::env::temp_dir().join(format!("densify-rt-{tag}-{}-{n}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     d
 }
@@ -127,6 +130,13 @@ fn obj_seams_survive_a_round_trip_with_their_weld_ids() {
     assert_eq!(m.vertex_count(), 6);
     assert_eq!(m.weld, vec![0, 1, 2, 3, 4, 2]);
     assert_eq!(through_file(&m, "obj"), m);
+    // PLY keeps the seam in its `weld` property (rows = render vertices).
+    let ply = through_file(&m, "ply");
+    assert_eq!(ply.weld, m.weld);
+    assert_eq!(ply.positions, m.positions);
+    assert_eq!(ply.faces, m.faces);
+    assert_eq!(ply.uvs, m.uvs);
+    assert_eq!(ply.file_vertex_count, 6);
     // The seam is not a hole: the square has one boundary loop of 4 edges.
     let t = Topology::build(&m).unwrap();
     assert_eq!(t.boundary_edges.len(), 4);

@@ -304,18 +304,19 @@ impl Topology {
     }
 
     fn walk_boundary_loops(&mut self) {
-        // Boundary half-edges a -> b in the direction of their single face.
+        // Boundary half-edges s -> t in the direction of their single face, sorted.
         let n = self.vertex_count();
-        let mut out_offsets = vec![0u32; n + 1];
-        let mut half: Vec<(u32, u32)> = Vec::with_capacity(self.boundary_edges.len());
+        let mut half: Vec<(u32, u32, u32)> = Vec::with_capacity(self.boundary_edges.len());
         for &e in &self.boundary_edges {
             let [a, b] = self.edges[e as usize];
-            let f = &self.faces[self.edge_faces(e)[0] as usize];
+            let fi = self.edge_faces(e)[0];
+            let f = &self.faces[fi as usize];
             let (s, t) = if directed(f, a, b) { (a, b) } else { (b, a) };
-            half.push((s, t));
+            half.push((s, t, fi));
         }
         half.sort_unstable();
-        for &(s, _) in &half {
+        let mut out_offsets = vec![0u32; n + 1];
+        for &(s, _, _) in &half {
             out_offsets[s as usize + 1] += 1;
         }
         for i in 0..n {
@@ -323,7 +324,8 @@ impl Topology {
         }
         let mut used = vec![false; half.len()];
         let mut next_unused = out_offsets.clone();
-        let mut take = |v: u32, used: &mut Vec<bool>| -> Option<usize> {
+        // Fallback where the wedge walk is undefined: any unused half-edge out of v.
+        let mut take_any = |v: u32, used: &mut Vec<bool>| -> Option<usize> {
             let v = v as usize;
             while next_unused[v] < out_offsets[v + 1] {
                 let i = next_unused[v] as usize;
@@ -341,16 +343,69 @@ impl Topology {
             }
             used[start] = true;
             let mut lp = vec![half[start].0];
-            let mut cur = half[start].1;
-            while cur != half[start].0 {
-                lp.push(cur);
-                match take(cur, &mut used) {
-                    Some(i) => cur = half[i].1,
-                    None => break,
+            let mut cur = start;
+            loop {
+                let (_, v, f) = half[cur];
+                // Prefer the boundary half-edge out of v in the same wedge of faces, so
+                // that a boundary touching itself at a pinched vertex is followed the way
+                // the surface runs, whatever the vertex numbering. The loop closes when
+                // it comes back to its first half-edge.
+                let wedge = self.next_boundary_in_wedge(f, v).and_then(|(x, g)| {
+                    let i = half.partition_point(|h| *h < (v, x, g));
+                    (i < half.len() && half[i] == (v, x, g)).then_some(i)
+                });
+                match wedge {
+                    Some(i) if i == start => break,
+                    Some(i) if !used[i] => {
+                        used[i] = true;
+                        lp.push(v);
+                        cur = i;
+                    }
+                    // No wedge (non-manifold or inconsistent edges): any unused
+                    // half-edge out of v, closing at the first vertex.
+                    _ => {
+                        if v == half[start].0 {
+                            break;
+                        }
+                        lp.push(v);
+                        match take_any(v, &mut used) {
+                            Some(i) => cur = i,
+                            None => break,
+                        }
+                    }
                 }
             }
             self.boundary_loops.push(lp);
         }
+    }
+
+    /// Starting in face `f`, which enters weld vertex `v` along a boundary side, turns
+    /// around `v` through faces sharing interior edges until the side leaving `v` is a
+    /// boundary: returns that side's far vertex and face. `None` where the turn is
+    /// undefined (non-manifold or inconsistently oriented edge, degenerate face).
+    fn next_boundary_in_wedge(&self, f: u32, v: u32) -> Option<(u32, u32)> {
+        let mut cur = f;
+        for _ in 0..=self.vertex_faces(v).len() {
+            let face = &self.faces[cur as usize];
+            let k = (0..3).find(|&k| face[k] == v)?;
+            let x = face[(k + 1) % 3];
+            let e = self.face_edges[cur as usize][k];
+            if x == v || e == u32::MAX {
+                return None;
+            }
+            match self.edge_faces(e) {
+                [_] => return Some((x, cur)),
+                &[a, b] => {
+                    let g = if a == cur { b } else { a };
+                    if !directed(&self.faces[g as usize], x, v) {
+                        return None;
+                    }
+                    cur = g;
+                }
+                _ => return None,
+            }
+        }
+        None
     }
 
     fn find_components(&mut self) {
@@ -485,6 +540,62 @@ mod tests {
         assert_eq!(t.non_manifold_vertices, vec![0]);
         assert_eq!(t.component_count, 1);
         assert_eq!(t.boundary_loops.len(), 2);
+    }
+
+    #[test]
+    fn boundary_pinched_at_a_vertex_is_walked_wedge_by_wedge() {
+        // Two triangles touching only at vertex 0: each is its own wedge and loop.
+        let bowtie = Mesh::from_triangles(
+            vec![
+                [0.0, 0.0, 0.0],
+                [4.0, 0.0, 0.0],
+                [4.0, 4.0, 0.0],
+                [-1.0, 0.0, 0.0],
+                [-1.0, -1.0, 0.0],
+            ],
+            vec![[1, 2, 0], [0, 3, 4]],
+        );
+        let t = Topology::build(&bowtie).unwrap();
+        assert_eq!(t.boundary_loops, vec![vec![0, 1, 2], vec![0, 3, 4]]);
+
+        // A strip of 7 triangles bent round so that its first and last faces touch
+        // only at vertex 0: a disk whose one boundary circle passes through 0 twice
+        // (outer side 0-1-2-3-4, inner side 0-7-6-5).
+        let pos = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [2.0, 1.0, 0.0],
+            [1.0, 2.0, 0.0],
+            [0.5, 3.0, 0.0],
+            [1.0, 0.5, 0.0],
+            [1.5, 1.5, 0.0],
+            [0.5, 1.5, 0.0],
+        ];
+        let faces = vec![
+            [0, 1, 5],
+            [1, 2, 5],
+            [5, 2, 6],
+            [2, 3, 6],
+            [6, 3, 7],
+            [3, 4, 7],
+            [7, 4, 0],
+        ];
+        let t = Topology::build(&Mesh::from_triangles(pos.clone(), faces.clone())).unwrap();
+        assert_eq!(t.non_manifold_vertices, vec![0]);
+        assert_eq!(t.boundary_loops, vec![vec![0, 1, 2, 3, 4, 0, 7, 6, 5]]);
+
+        // The same strip renumbered (old -> new: 0->3, 1->7, 2->0, 3->2, 7->1) so that
+        // the walk reaches the pinch mid-loop and the smallest half-edge out of it
+        // leads to the other side: still one loop, the same circle.
+        let map = [3u32, 7, 0, 2, 4, 5, 6, 1];
+        let mut pos2 = vec![[0.0; 3]; 8];
+        for (old, &new) in map.iter().enumerate() {
+            pos2[new as usize] = pos[old];
+        }
+        let faces2 = faces.iter().map(|f| f.map(|v| map[v as usize])).collect();
+        let t = Topology::build(&Mesh::from_triangles(pos2, faces2)).unwrap();
+        assert_eq!(t.non_manifold_vertices, vec![3]);
+        assert_eq!(t.boundary_loops, vec![vec![0, 2, 4, 3, 1, 6, 5, 3, 7]]);
     }
 
     #[test]

@@ -2,6 +2,7 @@
 
 use densify::mesh::{validate, Topology};
 use densify::{Mesh, Result};
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -24,6 +25,7 @@ pub fn run(args: Args) -> Result<()> {
     let topo = Topology::build(&mesh)?;
     let report = validate(&mesh);
     let (lo, hi) = mesh.bbox().unwrap_or(([0.0; 3], [0.0; 3]));
+    let mut out = String::new();
     if args.json {
         let v = serde_json::json!({
             "file": name,
@@ -48,61 +50,78 @@ pub fn run(args: Args) -> Result<()> {
             "groups": mesh.groups.len(),
             "findings": report.counts().into_iter().collect::<std::collections::BTreeMap<_, _>>(),
         });
-        println!(
+        let _ = writeln!(
+            out,
             "{}",
             serde_json::to_string_pretty(&v).expect("JSON of plain values")
         );
+        emit(&out);
         return reject_fatal(&name, &report);
     }
-    println!("{name}");
-    println!(
+    let _ = writeln!(out, "{name}");
+    let _ = writeln!(
+        out,
         "  vertices        {} ({} with seam copies)",
         mesh.file_vertex_count,
         mesh.vertex_count()
     );
-    println!("  faces           {}", mesh.face_count());
-    println!("  edges           {}", topo.edges.len());
-    println!(
+    let _ = writeln!(out, "  faces           {}", mesh.face_count());
+    let _ = writeln!(out, "  edges           {}", topo.edges.len());
+    let _ = writeln!(
+        out,
         "  boundary        {} edges in {} loops",
         topo.boundary_edges.len(),
         topo.boundary_loops.len()
     );
-    println!(
+    let _ = writeln!(
+        out,
         "  non-manifold    {} edges, {} vertices; {} inconsistently oriented edges",
         topo.non_manifold_edges.len(),
         topo.non_manifold_vertices.len(),
         topo.inconsistent_edges.len()
     );
-    println!("  components      {}", topo.component_count);
-    println!("  euler           {}", topo.euler_characteristic());
-    match topo.genus() {
-        Some(g) => println!("  genus           {g}"),
-        None => println!("  genus           undefined (not a single manifold surface)"),
-    }
-    println!(
+    let _ = writeln!(out, "  components      {}", topo.component_count);
+    let _ = writeln!(out, "  euler           {}", topo.euler_characteristic());
+    let _ = match topo.genus() {
+        Some(g) => writeln!(out, "  genus           {g}"),
+        None => writeln!(
+            out,
+            "  genus           undefined (not a single manifold surface)"
+        ),
+    };
+    let _ = writeln!(
+        out,
         "  bbox            {lo:?} .. {hi:?} (diagonal {:.6})",
         mesh.bbox_diagonal()
     );
-    println!(
+    let _ = writeln!(
+        out,
         "  attributes      normals: {}, uvs: {}, groups: {}",
         yes(mesh.normals.is_some()),
         yes(mesh.uvs.is_some()),
         mesh.groups.len()
     );
     if report.is_clean() {
-        println!("  validation      clean");
+        let _ = writeln!(out, "  validation      clean");
     } else {
-        println!("  validation");
+        let _ = writeln!(out, "  validation");
         for (kind, count) in report.counts() {
             let first = report
                 .findings
                 .iter()
                 .find(|f| f.kind() == kind)
                 .expect("counted");
-            println!("    {count:>8} × {kind} (first: {first})");
+            let _ = writeln!(out, "    {count:>8} × {kind} (first: {first})");
         }
     }
+    emit(&out);
     reject_fatal(&name, &report)
+}
+
+/// Writes the report to stdout; a closed pipe (`densify info | head`) is not an error.
+fn emit(text: &str) {
+    use std::io::Write as _;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
 }
 
 /// After the report is printed: a mesh that no algorithm can use (NaN coordinates,

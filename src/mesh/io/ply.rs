@@ -354,6 +354,7 @@ fn read_data<S: Source>(h: &Header, mut src: S, path: &Path) -> Result<Mesh> {
     let mut uvs: Option<Vec<[f32; 2]>> = None;
     let mut faces: Vec<[u32; 3]> = Vec::new();
     let mut nv: Option<usize> = None;
+    let mut weld: Vec<u32> = Vec::new();
     let mut poly: Vec<u32> = Vec::new();
     for el in &h.elements {
         let header_err = |msg: String| parse_error(path, Some(el.line), msg);
@@ -407,6 +408,12 @@ fn read_data<S: Source>(h: &Header, mut src: S, path: &Path) -> Result<Mesh> {
                 let want_uv = uv.iter().all(Option::is_some);
                 let mut ns = Vec::with_capacity(if want_n { el.count } else { 0 });
                 let mut ts = Vec::with_capacity(if want_uv { el.count } else { 0 });
+                // densify's own extension: `weld`, the weld id of a seam copy.
+                let weld_prop = el
+                    .props
+                    .iter()
+                    .position(|p| p.name == b"weld" && p.list.is_none() && p.ty.is_int());
+                let mut welds = Vec::with_capacity(if weld_prop.is_some() { el.count } else { 0 });
                 let mut row_vals = vec![0f64; el.props.len()];
                 for row in 0..el.count {
                     for (k, p) in el.props.iter().enumerate() {
@@ -426,6 +433,20 @@ fn read_data<S: Source>(h: &Header, mut src: S, path: &Path) -> Result<Mesh> {
                     if want_uv {
                         ts.push(uv.map(|i| row_vals[i.unwrap_or(0)] as f32));
                     }
+                    if let Some(w) = weld_prop {
+                        let w = row_vals[w];
+                        if !(w >= 0.0 && w < el.count as f64) {
+                            return Err(data_err(
+                                &src,
+                                row,
+                                format!("weld id {w} out of range ({} vertices)", el.count),
+                            ));
+                        }
+                        welds.push(w as u32);
+                    }
+                }
+                if welds.iter().enumerate().any(|(i, &w)| w as usize != i) {
+                    weld = welds;
                 }
                 nv = Some(el.count);
                 normals = want_n.then_some(ns);
@@ -517,6 +538,7 @@ fn read_data<S: Source>(h: &Header, mut src: S, path: &Path) -> Result<Mesh> {
         normals,
         uvs,
         faces,
+        weld,
         file_vertex_count: nv,
         ..Mesh::default()
     })
@@ -544,7 +566,8 @@ fn skip_list<S: Source>(src: &mut S, ct: Ty, ty: Ty) -> std::result::Result<(), 
 }
 
 /// Writes PLY: `x y z`, `nx ny nz` and `s t` as float, faces as
-/// `list uchar int vertex_indices`.
+/// `list uchar int vertex_indices`. A mesh with seams also gets a `uint weld` vertex
+/// property (each vertex's weld id), which other tools ignore and this reader uses.
 pub(crate) fn write(mesh: &Mesh, encoding: PlyEncoding) -> Vec<u8> {
     let mut h = String::from("ply\n");
     h.push_str(match encoding {
@@ -560,6 +583,10 @@ pub(crate) fn write(mesh: &Mesh, encoding: PlyEncoding) -> Vec<u8> {
     }
     if mesh.uvs.is_some() {
         h.push_str("property float s\nproperty float t\n");
+    }
+    let welded = !mesh.weld.is_empty();
+    if welded {
+        h.push_str("property uint weld\n");
     }
     let _ = writeln!(h, "element face {}", mesh.faces.len());
     h.push_str("property list uchar int vertex_indices\nend_header\n");
@@ -579,7 +606,10 @@ pub(crate) fn write(mesh: &Mesh, encoding: PlyEncoding) -> Vec<u8> {
             let mut s = String::new();
             for v in 0..mesh.positions.len() {
                 let r = row(v);
-                let strs: Vec<String> = r.iter().map(|x| x.to_string()).collect();
+                let mut strs: Vec<String> = r.iter().map(|x| x.to_string()).collect();
+                if welded {
+                    strs.push(mesh.weld[v].to_string());
+                }
                 s.push_str(&strs.join(" "));
                 s.push('\n');
             }
@@ -607,6 +637,14 @@ pub(crate) fn write(mesh: &Mesh, encoding: PlyEncoding) -> Vec<u8> {
             for v in 0..mesh.positions.len() {
                 for x in row(v) {
                     out.extend_from_slice(&f32b(x));
+                }
+                if welded {
+                    let w = mesh.weld[v];
+                    out.extend_from_slice(&if big {
+                        w.to_be_bytes()
+                    } else {
+                        w.to_le_bytes()
+                    });
                 }
             }
             for f in &mesh.faces {

@@ -289,3 +289,38 @@ fn obj_reader_agrees_with_tobj_on_triangles_and_groups() {
     assert_eq!(ours.file_vertex_count, 7);
     assert_eq!(ours.positions[6], [3.0, 0.5, 0.0]);
 }
+
+#[test]
+fn every_committed_sample_file_is_the_same_closed_pyramid() {
+    // tests/data/good holds one square pyramid (apex at z = 0.8) in every format and
+    // variant: 5 positions, a quad base fanned into 2 triangles + 4 sides = 6 faces,
+    // closed, genus 0, 9 edges.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/good");
+    let mut expect = vec![
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.5, 0.5, 0.8f32],
+    ];
+    expect.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let p = entry.unwrap().path();
+        let m = io::read(&p).unwrap_or_else(|e| panic!("{e}"));
+        let t = Topology::build(&m).unwrap();
+        let name = p.display();
+        assert_eq!(m.face_count(), 6, "{name}");
+        assert_eq!(t.edges.len(), 9, "{name}");
+        assert!(t.is_closed_manifold(), "{name}");
+        assert_eq!(t.genus(), Some(0), "{name}");
+        let mut reps: Vec<[f32; 3]> = (0..m.vertex_count() as u32)
+            .filter(|&v| m.weld_id(v) == v)
+            .map(|v| m.positions[v as usize])
+            .collect();
+        reps.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        assert_eq!(reps, expect, "{name}");
+        seen += 1;
+    }
+    assert_eq!(seen, 10);
+}

@@ -367,6 +367,9 @@ fn read_data<S: Source>(h: &Header, mut src: S, path: &Path) -> Result<Mesh> {
                 .sum(),
         };
         if min_row == 0 {
+            if el.name == b"vertex" {
+                return Err(header_err("vertex element has no properties".into()));
+            }
             // Rows without properties take no room: nothing to read.
             continue;
         }

@@ -190,6 +190,11 @@ const CASES: &[(&str, Expect)] = &[
     ),
     ("glb_header_only.glb", Error("invalid glTF")),
     ("unknown_format.xyz", Error("unknown mesh format")),
+    // Fuzzer findings, kept as regression tests.
+    (
+        "fuzz_gltf_missing_accessors.gltf",
+        Error("an attribute refers to accessor 0, but there are 0"),
+    ),
 ];
 
 fn dir() -> PathBuf {

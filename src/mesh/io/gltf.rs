@@ -59,9 +59,29 @@ pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mes
             )));
         }
     }
-    let g = gltf::Gltf::from_slice(bytes).map_err(|e| err(format!("invalid glTF: {e}")))?;
-    let doc = &g.document;
-    let buffers = load_buffers(doc, g.blob.as_deref(), path, base)?;
+    let g = gltf::Gltf::from_slice_without_validation(bytes)
+        .map_err(|e| err(format!("invalid glTF: {e}")))?;
+    // gltf-json (1.4) validation indexes the accessor list with a primitive's POSITION
+    // index before checking it (found by fuzzing); check it first.
+    let root = g.document.as_json();
+    for (mi, m) in root.meshes.iter().enumerate() {
+        for (pi, p) in m.primitives.iter().enumerate() {
+            for acc in p.attributes.values() {
+                if acc.value() >= root.accessors.len() {
+                    return Err(err(format!(
+                        "mesh {mi} primitive {pi}: an attribute refers to accessor {}, but there are {}",
+                        acc.value(),
+                        root.accessors.len()
+                    )));
+                }
+            }
+        }
+    }
+    let blob = g.blob;
+    let doc = gltf::Document::from_json(g.document.into_json())
+        .map_err(|e| err(format!("invalid glTF: {e}")))?;
+    let doc = &doc;
+    let buffers = load_buffers(doc, blob.as_deref(), path, base)?;
 
     let transforms = mesh_transforms(doc);
     let mut mesh = Mesh::default();

@@ -89,7 +89,10 @@ pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mes
     let mut uvs: Vec<[f32; 2]> = Vec::new();
     let (mut all_n, mut all_uv) = (true, true);
     let mut face_groups = Vec::new();
-    let mut shared: HashMap<(usize, Option<usize>, Option<usize>), u32> = HashMap::new();
+    // Vertex ranges already read, by (attribute accessors, transform): primitives that
+    // share both share the vertices.
+    type Key = (usize, Option<usize>, Option<usize>, [u64; 16]);
+    let mut shared: HashMap<Key, u32> = HashMap::new();
     for m in doc.meshes() {
         let xf = transforms[m.index()];
         let flip = det3(&xf) < 0.0;
@@ -113,6 +116,7 @@ pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mes
                 pa.index(),
                 na.as_ref().map(|a| a.index()),
                 ta.as_ref().map(|a| a.index()),
+                std::array::from_fn(|i| xf[i / 4][i % 4].to_bits()),
             );
             let count = pa.count();
             let base = match shared.get(&key) {
@@ -742,6 +746,35 @@ mod tests {
         let back = read(&serde_json::to_vec(&j).unwrap(), Path::new("t"), None).unwrap();
         assert_eq!(back.positions[1], [9.0, 0.0, 0.0]);
         assert_eq!(back.faces[0], [0, 1, 2]);
+    }
+
+    #[test]
+    fn meshes_sharing_accessors_under_different_transforms_get_their_own_vertices() {
+        let mut m = tri_mesh();
+        m.face_groups = Some(vec![0, 0, 1, 1]);
+        m.groups = vec![
+            Group {
+                name: "a".into(),
+                material: None,
+            },
+            Group {
+                name: "b".into(),
+                material: None,
+            },
+        ];
+        let b = write(&m, false).unwrap();
+        let back = read(&b, Path::new("t"), None).unwrap();
+        assert_eq!(
+            back.vertex_count(),
+            4,
+            "shared accessors, same transform: shared"
+        );
+        let mut j: serde_json::Value = serde_json::from_slice(&b).unwrap();
+        j["nodes"][1]["translation"] = serde_json::json!([0.0, 0.0, 5.0]);
+        let back = read(&serde_json::to_vec(&j).unwrap(), Path::new("t"), None).unwrap();
+        assert_eq!(back.vertex_count(), 8);
+        assert_eq!(back.faces[2], [4 + 1, 4 + 2, 4 + 3]);
+        assert_eq!(back.positions[7], [0.0, 0.0, 6.0]);
     }
 
     #[test]

@@ -8,11 +8,14 @@
 //!
 //! - [`mesh`]: the indexed triangle mesh, topology, rings, validation and file formats.
 //!   Knows no algorithm.
+//! - [`metro`]: Metro surface error (sampling, BVH closest points, statistics) between
+//!   a reference mesh and an approximation.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod error;
 pub mod mesh;
+pub mod metro;
 
 pub use error::{Error, Result};
 pub use mesh::Mesh;

@@ -1,0 +1,366 @@
+//! Metro: surface-to-surface error between a reference mesh and an approximation.
+//!
+//! Reference: P. Cignoni, C. Rocchini, R. Scopigno, "Metro: measuring error on
+//! simplified surfaces", Computer Graphics Forum 17(2):167–174, 1998; the tool's code is
+//! `apps/metro/` in vcglib (cnr-isti-vclab). MeshLab's "Hausdorff Distance" filter is
+//! the same measure with random face samples.
+//!
+//! Outline:
+//! 1. Sample the reference A deterministically (vertices, edges, similar-triangle face
+//!    lattices; [`sampling`](self#sampling) in `sampling.rs`), about 10 × the larger
+//!    face count by default.
+//! 2. For every sample, the exact distance to the closest point of B, found with a BVH
+//!    over B's triangles (`bvh.rs`); this is the *forward* error A → B. The *backward*
+//!    error B → A samples B and queries A.
+//! 3. Max, mean and RMS per direction (`stats.rs`); Hausdorff = the larger maximum.
+//!
+//! Samples are processed in parallel (rayon) over a fixed partition into chunks, and
+//! the per-chunk sums are merged in chunk order with compensated addition, so the
+//! numbers are bit-identical at any thread count.
+//!
+//! Relative values are divided by the bounding-box diagonal of A (the reference).
+//! Metro itself prints max relative to the diagonal of the union box of both meshes
+//! grown by 2 % of its diagonal on each side; that diagonal is reported as
+//! [`MetroReport::metro_bbox_diagonal`] for replicating Metro's printout.
+//!
+//! Metro discards samples farther than that enlarged diagonal from the other mesh;
+//! since both meshes lie in the box, no sample can be that far, so nothing is
+//! discarded here.
+//!
+//! # Reusing the reference
+//! Comparing many approximations against one original (an LOD chain) should build the
+//! original's index once: [`Reference::new`] then [`Reference::compare`] per level.
+
+mod bvh;
+mod region;
+mod sampling;
+mod stats;
+
+pub use bvh::{closest_point_on_triangle, Feature};
+pub use region::Region;
+pub use sampling::{SampleCounts, Sampling};
+pub use stats::Distances;
+
+use crate::mesh::validate;
+use crate::{Error, Mesh, Result};
+use bvh::{Bvh, Scratch, V3};
+use rayon::prelude::*;
+use region::RegionIndex;
+use sampling::{Plan, Surface};
+use serde::{Deserialize, Serialize};
+use stats::Accumulator;
+
+/// Options of a Metro comparison. `MetroOptions::default()` is Metro's default run.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct MetroOptions {
+    /// Target number of samples per direction. Default (None): 10 × the larger face
+    /// count of the two meshes, as Metro. Vertex samples are always all taken (when
+    /// enabled), so the count actually drawn can exceed a small target.
+    pub samples: Option<u64>,
+    /// Which kinds of samples to take. Default: all three.
+    pub sampling: Sampling,
+    /// Also report the errors of the samples within a region. Default: none.
+    pub region: Option<Region>,
+    /// Also report the distance of every vertex of B to A (for heat maps). Default:
+    /// false.
+    pub per_vertex_error: bool,
+}
+
+/// A pair of values, one per direction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Directions<T> {
+    /// A → B: samples on A, distances to B.
+    pub forward: T,
+    /// B → A: samples on B, distances to A.
+    pub backward: T,
+}
+
+/// Errors divided by the bounding-box diagonal of A.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Relative {
+    /// Forward errors / diagonal.
+    pub forward: Distances,
+    /// Backward errors / diagonal.
+    pub backward: Distances,
+    /// Hausdorff distance / diagonal.
+    pub hausdorff: f64,
+}
+
+/// Errors of the samples inside a [`Region`]. A direction without samples in the
+/// region has `None` statistics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RegionReport {
+    /// Forward errors of the samples of A inside the region.
+    pub forward: Option<Distances>,
+    /// Backward errors of the samples of B inside the region.
+    pub backward: Option<Distances>,
+    /// Larger of the two maxima (`None` if neither direction has samples there).
+    pub hausdorff: Option<f64>,
+    /// Samples inside the region, per direction.
+    pub samples: Directions<u64>,
+}
+
+/// The result of a Metro comparison of A (reference) with B.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MetroReport {
+    /// A → B.
+    pub forward: Distances,
+    /// B → A.
+    pub backward: Distances,
+    /// Symmetric Hausdorff distance: max(forward.max, backward.max).
+    pub hausdorff: f64,
+    /// Bounding-box diagonal of A, the unit of [`MetroReport::relative`].
+    pub bbox_diagonal: f64,
+    /// Samples taken per direction.
+    pub samples: Directions<u64>,
+    /// The values divided by `bbox_diagonal`.
+    pub relative: Relative,
+    /// Samples per kind and direction.
+    pub sample_counts: Directions<SampleCounts>,
+    /// The sample target that was used per direction.
+    pub target_samples: u64,
+    /// Diagonal of the union box of A and B grown by 2 % on every side, the unit Metro
+    /// prints relative values in.
+    pub metro_bbox_diagonal: f64,
+    /// Errors inside the requested region.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub region: Option<RegionReport>,
+    /// Distance of every vertex of B to A, indexed like B's vertices.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub per_vertex_error: Option<Vec<f64>>,
+}
+
+/// Compares `b` against the reference `a` (forward = A → B, backward = B → A).
+///
+/// Errors: either mesh has no faces, no area, or a fatal validation finding; the
+/// options ask for no samples at all or give a bad region.
+pub fn metro(a: &Mesh, b: &Mesh, options: &MetroOptions) -> Result<MetroReport> {
+    Reference::new(a)?.compare(b, options)
+}
+
+/// The sample points Metro takes on `mesh` for a target of `samples` (vertex samples
+/// first, then edge, then face samples).
+pub fn sample_points(mesh: &Mesh, samples: u64, sampling: Sampling) -> Result<Vec<[f64; 3]>> {
+    let prepared = Prepared::new(mesh, "mesh")?;
+    let plan = Plan::new(&prepared.surface, samples, sampling);
+    Ok(plan.points(&prepared.surface))
+}
+
+/// A reference mesh with its search index, for comparing many meshes against it.
+#[derive(Debug, Clone)]
+pub struct Reference {
+    inner: Prepared,
+}
+
+/// A validated surface with its BVH.
+#[derive(Debug, Clone)]
+struct Prepared {
+    surface: Surface,
+    bvh: Bvh,
+    face_count: usize,
+    bbox: ([f64; 3], [f64; 3]),
+}
+
+impl Prepared {
+    fn new(mesh: &Mesh, role: &str) -> Result<Prepared> {
+        if mesh.faces.is_empty() {
+            return Err(Error::input(format!("{role} has no faces")));
+        }
+        if let Some(f) = validate(mesh).first_fatal() {
+            return Err(Error::input(format!("{role}: {f}")));
+        }
+        let surface = Surface::new(mesh);
+        if surface.area <= 0.0 || !surface.area.is_finite() {
+            return Err(Error::input(format!(
+                "{role} has no area: all {} faces are degenerate",
+                mesh.faces.len()
+            )));
+        }
+        let tris: Vec<[V3; 3]> = (0..surface.faces.len())
+            .map(|f| surface.corners(f))
+            .collect();
+        let bvh = Bvh::new(&tris);
+        let (lo, hi) = mesh.bbox().expect("a mesh with faces has vertices");
+        Ok(Prepared {
+            surface,
+            bvh,
+            face_count: mesh.faces.len(),
+            bbox: (lo.map(f64::from), hi.map(f64::from)),
+        })
+    }
+
+    fn diagonal(&self) -> f64 {
+        let (lo, hi) = self.bbox;
+        (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt()
+    }
+}
+
+impl Reference {
+    /// Validates `a` and builds its index.
+    pub fn new(a: &Mesh) -> Result<Reference> {
+        Ok(Reference {
+            inner: Prepared::new(a, "reference mesh")?,
+        })
+    }
+
+    /// Bounding-box diagonal of the reference.
+    pub fn bbox_diagonal(&self) -> f64 {
+        self.inner.diagonal()
+    }
+
+    /// Distance from a point to the reference surface.
+    pub fn distance(&self, p: [f64; 3]) -> f64 {
+        self.inner
+            .bvh
+            .closest(p, None, &mut Scratch::default())
+            .map_or(f64::INFINITY, |h| h.dist2.sqrt())
+    }
+
+    /// Compares `b` against this reference (forward = reference → B).
+    pub fn compare(&self, b: &Mesh, options: &MetroOptions) -> Result<MetroReport> {
+        let a = &self.inner;
+        let b_mesh = b;
+        let b = Prepared::new(b, "compared mesh")?;
+        let region = options.region.as_ref().map(RegionIndex::new).transpose()?;
+        let target = options
+            .samples
+            .unwrap_or(10 * a.face_count.max(b.face_count) as u64);
+
+        let fplan = Plan::new(&a.surface, target, options.sampling);
+        let bplan = Plan::new(&b.surface, target, options.sampling);
+        if fplan.counts.total() == 0 || bplan.counts.total() == 0 {
+            return Err(Error::input(
+                "no samples: enable vertex sampling or raise the sample target",
+            ));
+        }
+        let (fwd, fwd_region) = evaluate(&fplan, &a.surface, &b.bvh, region.as_ref());
+        let (bwd, bwd_region) = evaluate(&bplan, &b.surface, &a.bvh, region.as_ref());
+        let forward = fwd.finish().expect("samples were drawn");
+        let backward = bwd.finish().expect("samples were drawn");
+        let hausdorff = forward.max.max(backward.max);
+        let diag = a.diagonal();
+
+        let region = region.map(|_| {
+            let (f, b) = (fwd_region.finish(), bwd_region.finish());
+            let hausdorff = match (f, b) {
+                (Some(f), Some(b)) => Some(f.max.max(b.max)),
+                (Some(x), None) | (None, Some(x)) => Some(x.max),
+                (None, None) => None,
+            };
+            RegionReport {
+                forward: f,
+                backward: b,
+                hausdorff,
+                samples: Directions {
+                    forward: fwd_region.count,
+                    backward: bwd_region.count,
+                },
+            }
+        });
+        let per_vertex_error = options
+            .per_vertex_error
+            .then(|| vertex_distances(b_mesh, &a.bvh));
+
+        Ok(MetroReport {
+            forward,
+            backward,
+            hausdorff,
+            bbox_diagonal: diag,
+            samples: Directions {
+                forward: fwd.count,
+                backward: bwd.count,
+            },
+            relative: Relative {
+                forward: forward.scaled(diag),
+                backward: backward.scaled(diag),
+                hausdorff: hausdorff / diag,
+            },
+            sample_counts: Directions {
+                forward: fplan.counts,
+                backward: bplan.counts,
+            },
+            target_samples: target,
+            metro_bbox_diagonal: metro_diagonal(a.bbox, b.bbox),
+            region,
+            per_vertex_error,
+        })
+    }
+}
+
+/// Diagonal of the union box grown by 2 % of its diagonal on every side (Metro's).
+fn metro_diagonal(a: (V3, V3), b: (V3, V3)) -> f64 {
+    let lo: V3 = std::array::from_fn(|k| a.0[k].min(b.0[k]));
+    let hi: V3 = std::array::from_fn(|k| a.1[k].max(b.1[k]));
+    let d = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt();
+    let grow = 2.0 * 0.02 * d;
+    (0..3)
+        .map(|k| (hi[k] - lo[k] + grow).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Distances of all samples of `plan` to `target`: overall and inside `region`.
+fn evaluate(
+    plan: &Plan,
+    surface: &Surface,
+    target: &Bvh,
+    region: Option<&RegionIndex>,
+) -> (Accumulator, Accumulator) {
+    let parts: Vec<(Accumulator, Accumulator)> = (0..plan.chunk_count())
+        .into_par_iter()
+        .map(|c| {
+            let mut scratch = Scratch::default();
+            let mut hint = None;
+            let mut all = Accumulator::default();
+            let mut inside = Accumulator::default();
+            plan.for_each_in_chunk(surface, c, |p| {
+                let d = match target.closest(p, hint, &mut scratch) {
+                    Some(hit) => {
+                        hint = Some(hit.slot);
+                        hit.dist2.sqrt()
+                    }
+                    None => f64::INFINITY,
+                };
+                all.add(d);
+                if region.is_some_and(|r| r.contains(p)) {
+                    inside.add(d);
+                }
+            });
+            (all, inside)
+        })
+        .collect();
+    let mut all = Accumulator::default();
+    let mut inside = Accumulator::default();
+    for (a, i) in &parts {
+        all.merge(a);
+        inside.merge(i);
+    }
+    (all, inside)
+}
+
+/// Distance of every vertex of `mesh` to `target`.
+fn vertex_distances(mesh: &Mesh, target: &Bvh) -> Vec<f64> {
+    const CHUNK: usize = 1024;
+    let parts: Vec<Vec<f64>> = mesh
+        .positions
+        .par_chunks(CHUNK)
+        .map(|chunk| {
+            let mut scratch = Scratch::default();
+            let mut hint = None;
+            chunk
+                .iter()
+                .map(|p| {
+                    let p = p.map(f64::from);
+                    match target.closest(p, hint, &mut scratch) {
+                        Some(hit) => {
+                            hint = Some(hit.slot);
+                            hit.dist2.sqrt()
+                        }
+                        None => f64::INFINITY,
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    parts.concat()
+}

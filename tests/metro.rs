@@ -1,0 +1,443 @@
+//! Metro error: analytic cases, symmetry, determinism across thread counts, errors.
+
+use densify::metro::{metro, sample_points, MetroOptions, Reference, Region, Sampling};
+use densify::Mesh;
+
+/// A regular grid of `n × n` squares over [0, s]², each split by a diagonal
+/// (alternating direction when `alternate`), at height `z`.
+fn grid(n: u32, s: f32, z: f32, alternate: bool) -> Mesh {
+    let mut pos = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            pos.push([s * i as f32 / n as f32, s * j as f32 / n as f32, z]);
+        }
+    }
+    let id = |i: u32, j: u32| j * (n + 1) + i;
+    let mut faces = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            if alternate && (i + j) % 2 == 1 {
+                faces.push([a, b, d]);
+                faces.push([b, c, d]);
+            } else {
+                faces.push([a, b, c]);
+                faces.push([a, c, d]);
+            }
+        }
+    }
+    Mesh::from_triangles(pos, faces)
+}
+
+/// An icosahedron subdivided `level` times, vertices on the sphere of radius `r`.
+fn icosphere(level: u32, r: f64) -> Mesh {
+    let t = (1.0 + 5f64.sqrt()) / 2.0;
+    let mut v: Vec<[f64; 3]> = vec![
+        [-1.0, t, 0.0],
+        [1.0, t, 0.0],
+        [-1.0, -t, 0.0],
+        [1.0, -t, 0.0],
+        [0.0, -1.0, t],
+        [0.0, 1.0, t],
+        [0.0, -1.0, -t],
+        [0.0, 1.0, -t],
+        [t, 0.0, -1.0],
+        [t, 0.0, 1.0],
+        [-t, 0.0, -1.0],
+        [-t, 0.0, 1.0],
+    ];
+    let mut f: Vec<[u32; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..level {
+        let mut mid = std::collections::HashMap::new();
+        let mut nf = Vec::with_capacity(f.len() * 4);
+        for tri in &f {
+            let mut m = [0u32; 3];
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                let key = (a.min(b), a.max(b));
+                m[k] = *mid.entry(key).or_insert_with(|| {
+                    let (p, q) = (v[a as usize], v[b as usize]);
+                    v.push([
+                        (p[0] + q[0]) / 2.0,
+                        (p[1] + q[1]) / 2.0,
+                        (p[2] + q[2]) / 2.0,
+                    ]);
+                    (v.len() - 1) as u32
+                });
+            }
+            nf.push([tri[0], m[0], m[2]]);
+            nf.push([tri[1], m[1], m[0]]);
+            nf.push([tri[2], m[2], m[1]]);
+            nf.push([m[0], m[1], m[2]]);
+        }
+        f = nf;
+    }
+    let pos = v
+        .iter()
+        .map(|p| {
+            let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+            [
+                (p[0] / l * r) as f32,
+                (p[1] / l * r) as f32,
+                (p[2] / l * r) as f32,
+            ]
+        })
+        .collect();
+    Mesh::from_triangles(pos, f)
+}
+
+fn scaled(m: &Mesh, s: f32) -> Mesh {
+    let mut out = m.clone();
+    for p in &mut out.positions {
+        *p = p.map(|x| x * s);
+    }
+    out
+}
+
+fn norm(p: [f64; 3]) -> f64 {
+    (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt()
+}
+
+/// Smallest and largest distance from the origin of any point of the mesh surface:
+/// the minimum over faces of the distance to the face (vertices are outside the
+/// origin's face region only if the face plane is far) and the largest vertex norm.
+/// For a convex polyhedron around the origin the nearest point of each face is the foot
+/// of the perpendicular when it falls inside the face.
+fn radial_range(m: &Mesh) -> (f64, f64) {
+    let mut rmin = f64::INFINITY;
+    let mut rmax: f64 = 0.0;
+    for f in &m.faces {
+        let [a, b, c] = f.map(|v| m.positions[v as usize].map(f64::from));
+        let (q, _) = densify::metro::closest_point_on_triangle([0.0; 3], a, b, c);
+        rmin = rmin.min(norm(q));
+        for p in [a, b, c] {
+            rmax = rmax.max(norm(p));
+        }
+    }
+    (rmin, rmax)
+}
+
+#[test]
+fn plane_against_parallel_offset_plane() {
+    // Different tessellations of the same square, 0.25 apart: every sample of either
+    // plane is exactly 0.25 from the other (the foot of the perpendicular is always
+    // inside the other square).
+    let a = grid(7, 1.0, 0.0, false);
+    let b = grid(3, 1.0, 0.25, true);
+    let r = metro(&a, &b, &MetroOptions::default()).unwrap();
+    for d in [r.forward, r.backward] {
+        for v in [d.max, d.mean, d.rms] {
+            assert!((v - 0.25).abs() < 1e-12, "{d:?}");
+        }
+    }
+    assert!((r.hausdorff - 0.25).abs() < 1e-12);
+    // Relative to A's diagonal √2.
+    assert!((r.bbox_diagonal - 2f64.sqrt()).abs() < 1e-12);
+    assert!((r.relative.hausdorff - 0.25 / 2f64.sqrt()).abs() < 1e-12);
+    // Default target: 10 × the larger face count (98 faces), minus the vertex samples
+    // that Metro subtracts twice.
+    assert_eq!(r.target_samples, 980);
+    let c = r.sample_counts.forward;
+    assert_eq!(c.vertex, 64);
+    assert_eq!(r.samples.forward, c.total());
+    assert!(c.edge > 0 && c.face > 0);
+    // Metro subtracts the vertex samples twice: total ≤ 980 − 64, short by the final
+    // carry of the face lattices only.
+    assert!(c.total() <= 916 && c.total() >= 900, "{c:?}");
+}
+
+#[test]
+fn sphere_against_scaled_sphere_within_the_tessellation_bound() {
+    // A (radius 1) and B = 1.1·A, both convex inscribed polyhedra around the origin.
+    // Every point p of A has |p| ∈ [r0, r1] and every point q of B has |q| ∈ [s0, s1]
+    // (nearest and farthest surface points from the centre; s ≈ 1.1·r, and r0 ≥ the
+    // distance of the centre to the plane of the largest face, 1 − O(h²)). So each
+    // sample distance lies in [s0 − r1, s1 − r0] in both directions: the triangle
+    // inequality bounds it below, the radial ray through the sample (which meets the
+    // other surface between radius r0 and s1) bounds it above. The exact sphere answer
+    // is |1 − 1.1| = 0.1.
+    let a = icosphere(4, 1.0);
+    let b = scaled(&a, 1.1);
+    // Computed from the stored (f32) meshes, so rounding of B's coordinates is covered.
+    let (r0, r1) = radial_range(&a);
+    let (s0, s1) = radial_range(&b);
+    assert!(r1 <= 1.0 + 1e-6 && r0 > 0.99, "{r0} {r1}");
+    let (lo, hi) = (s0 - r1, s1 - r0);
+    assert!(hi - lo < 0.01);
+    let r = metro(&a, &b, &MetroOptions::default()).unwrap();
+    for d in [r.forward, r.backward] {
+        for v in [d.max, d.mean, d.rms] {
+            assert!(v >= lo - 1e-9 && v <= hi + 1e-9, "{v} not in [{lo}, {hi}]");
+        }
+        assert!(d.mean <= d.rms && d.rms <= d.max);
+    }
+    assert!((r.forward.mean - 0.1).abs() < 0.01);
+}
+
+#[test]
+fn a_mesh_against_itself_is_zero() {
+    let a = icosphere(2, 1.0);
+    let r = metro(&a, &a, &MetroOptions::default()).unwrap();
+    assert!(r.hausdorff < 1e-12, "{r:?}");
+    assert!(r.forward.mean < 1e-13 && r.backward.rms < 1e-13);
+}
+
+#[test]
+fn swapping_the_meshes_swaps_the_directions() {
+    let a = icosphere(2, 1.0);
+    let b = grid(6, 1.5, 0.3, true);
+    let ab = metro(&a, &b, &MetroOptions::default()).unwrap();
+    let ba = metro(&b, &a, &MetroOptions::default()).unwrap();
+    assert_eq!(ab.forward, ba.backward);
+    assert_eq!(ab.backward, ba.forward);
+    assert_eq!(ab.hausdorff, ba.hausdorff);
+    assert_eq!(ab.samples.forward, ba.samples.backward);
+}
+
+#[test]
+fn identical_results_with_one_and_two_threads() {
+    let a = icosphere(3, 1.0);
+    let mut b = icosphere(1, 1.0);
+    // Perturb B so that distances vary.
+    for (i, p) in b.positions.iter_mut().enumerate() {
+        let s = 1.0 + 0.05 * ((i * 7 % 5) as f32 - 2.0);
+        *p = p.map(|x| x * s);
+    }
+    let opts = MetroOptions {
+        samples: Some(200_000),
+        per_vertex_error: true,
+        region: Some(Region {
+            centers: vec![[1.0, 0.0, 0.0], [0.0, 0.0, -1.0]],
+            radius: 0.5,
+        }),
+        ..MetroOptions::default()
+    };
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| metro(&a, &b, &opts).unwrap())
+    };
+    let one = run(1);
+    let two = run(2);
+    assert_eq!(one, two);
+    // Bit-identical, not just equal within rounding.
+    assert_eq!(one.forward.mean.to_bits(), two.forward.mean.to_bits());
+    assert_eq!(one.backward.rms.to_bits(), two.backward.rms.to_bits());
+    assert!(one.samples.forward > 150_000);
+}
+
+#[test]
+fn reference_reuse_equals_one_shot() {
+    let a = icosphere(3, 1.0);
+    let reference = Reference::new(&a).unwrap();
+    for level in 0..3 {
+        let b = icosphere(level, 1.0);
+        let opts = MetroOptions::default();
+        assert_eq!(
+            reference.compare(&b, &opts).unwrap(),
+            metro(&a, &b, &opts).unwrap()
+        );
+    }
+    assert!((reference.distance([0.0, 0.0, 3.0]) - 2.0).abs() < 1e-6);
+}
+
+#[test]
+fn coarser_approximations_have_larger_errors() {
+    let a = icosphere(4, 1.0);
+    let reference = Reference::new(&a).unwrap();
+    let errs: Vec<f64> = (0..4)
+        .map(|l| {
+            reference
+                .compare(&icosphere(l, 1.0), &MetroOptions::default())
+                .unwrap()
+                .forward
+                .mean
+        })
+        .collect();
+    assert!(errs.windows(2).all(|w| w[0] > w[1]), "{errs:?}");
+}
+
+#[test]
+fn region_errors_count_only_samples_near_the_centers() {
+    // A: flat square at z = 0. B: same square, but the half x > 0.5 lifted to 0.1
+    // (a separate piece, so B is multi-component and open).
+    let a = grid(8, 1.0, 0.0, false);
+    let left = grid(4, 1.0, 0.0, false);
+    let mut b = left.clone();
+    for p in &mut b.positions {
+        p[0] *= 0.5;
+    }
+    let mut right = b.clone();
+    for p in &mut right.positions {
+        p[0] += 0.5;
+        p[2] = 0.1;
+    }
+    let off = b.positions.len() as u32;
+    b.positions.extend(right.positions);
+    b.faces
+        .extend(right.faces.iter().map(|f| f.map(|v| v + off)));
+    b.file_vertex_count = b.positions.len();
+    // A region around the left half's centre: forward distances there are 0.
+    let opts = MetroOptions {
+        region: Some(Region {
+            centers: vec![[0.2, 0.5, 0.0]],
+            radius: 0.15,
+        }),
+        per_vertex_error: true,
+        ..MetroOptions::default()
+    };
+    let r = metro(&a, &b, &opts).unwrap();
+    let reg = r.region.as_ref().unwrap();
+    assert!(reg.samples.forward > 0 && reg.samples.forward < r.samples.forward);
+    assert!(reg.forward.unwrap().max < 1e-12);
+    // Overall, the right half of A is 0.1 below B.
+    assert!((r.forward.max - 0.1).abs() < 1e-6);
+    // Per-vertex errors of B: 0 on the left piece, 0.1 on the right one.
+    let pv = r.per_vertex_error.as_ref().unwrap();
+    assert_eq!(pv.len(), b.positions.len());
+    assert!(pv[..off as usize].iter().all(|&d| d < 1e-12));
+    assert!(pv[off as usize..].iter().all(|&d| (d - 0.1).abs() < 1e-6));
+    // A region away from both meshes has no samples.
+    let far = MetroOptions {
+        region: Some(Region {
+            centers: vec![[5.0, 5.0, 5.0]],
+            radius: 0.1,
+        }),
+        ..MetroOptions::default()
+    };
+    let r = metro(&a, &b, &far).unwrap();
+    let reg = r.region.unwrap();
+    assert_eq!(reg.samples.forward, 0);
+    assert!(reg.forward.is_none() && reg.hausdorff.is_none());
+}
+
+#[test]
+fn works_on_non_manifold_meshes() {
+    // Three triangles sharing one edge (non-manifold), against a flat square.
+    let a = Mesh::from_triangles(
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.5, 1.0, 0.0],
+            [0.5, -1.0, 0.0],
+            [0.5, 0.0, 1.0],
+        ],
+        vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]],
+    );
+    let b = grid(2, 1.0, 0.0, false);
+    let r = metro(&a, &b, &MetroOptions::default()).unwrap();
+    // The fin [0,1,4] reaches height 1 above the square: max forward error is 1 at
+    // its apex (0.5, 0, 1), whose closest point on the square is (0.5, 0, 0).
+    assert!((r.forward.max - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn seam_copies_are_sampled_once() {
+    let a = grid(2, 1.0, 0.0, false);
+    // Same surface with vertex 4 (the centre) split into a seam copy used by half the
+    // faces.
+    let mut b = a.clone();
+    b.positions.push(b.positions[4]);
+    for f in b.faces.iter_mut().take(4) {
+        for v in f.iter_mut() {
+            if *v == 4 {
+                *v = 9;
+            }
+        }
+    }
+    b.weld = (0..9).chain([4]).collect();
+    let ra = metro(&a, &a, &MetroOptions::default()).unwrap();
+    let rb = metro(&b, &b, &MetroOptions::default()).unwrap();
+    assert_eq!(ra.sample_counts, rb.sample_counts);
+    assert_eq!(
+        sample_points(&a, 100, Sampling::default()).unwrap(),
+        sample_points(&b, 100, Sampling::default()).unwrap()
+    );
+}
+
+#[test]
+fn clear_errors_for_unusable_input() {
+    let good = grid(2, 1.0, 0.0, false);
+    let empty = Mesh::default();
+    let msg = |r: densify::Result<_>| {
+        format!(
+            "{}",
+            r.map(|_: densify::metro::MetroReport| ()).unwrap_err()
+        )
+    };
+    assert!(
+        msg(metro(&empty, &good, &MetroOptions::default())).contains("reference mesh has no faces")
+    );
+    assert!(
+        msg(metro(&good, &empty, &MetroOptions::default())).contains("compared mesh has no faces")
+    );
+    let flat = Mesh::from_triangles(
+        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]],
+        vec![[0, 1, 2]],
+    );
+    assert!(msg(metro(&flat, &good, &MetroOptions::default())).contains("no area"));
+    let mut nan = good.clone();
+    nan.positions[0][1] = f32::NAN;
+    assert!(msg(metro(&good, &nan, &MetroOptions::default())).contains("NaN"));
+    let mut bad_index = good.clone();
+    bad_index.faces[0][2] = 99;
+    assert!(msg(metro(&bad_index, &good, &MetroOptions::default())).contains("vertex 99"));
+    let none = MetroOptions {
+        sampling: Sampling {
+            vertices: false,
+            edges: false,
+            faces: false,
+        },
+        ..MetroOptions::default()
+    };
+    assert!(msg(metro(&good, &good, &none)).contains("no samples"));
+    let bad_region = MetroOptions {
+        region: Some(Region {
+            centers: vec![],
+            radius: f64::NAN,
+        }),
+        ..MetroOptions::default()
+    };
+    assert!(msg(metro(&good, &good, &bad_region)).contains("radius"));
+}
+
+#[test]
+fn json_has_the_documented_shape() {
+    let a = grid(3, 1.0, 0.0, false);
+    let b = grid(2, 1.0, 0.5, false);
+    let r = metro(&a, &b, &MetroOptions::default()).unwrap();
+    let v = serde_json::to_value(&r).unwrap();
+    for dir in ["forward", "backward"] {
+        for k in ["max", "mean", "rms"] {
+            assert!(v[dir][k].is_f64(), "{dir}.{k}");
+            assert!(v["relative"][dir][k].is_f64());
+        }
+        assert!(v["samples"][dir].is_u64());
+    }
+    assert!(v["hausdorff"].is_f64() && v["bbox_diagonal"].is_f64());
+    assert!(v["relative"]["hausdorff"].is_f64());
+    assert!(v.get("region").is_none() && v.get("per_vertex_error").is_none());
+}

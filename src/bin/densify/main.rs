@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod info;
+mod metro;
 
 /// Level-of-detail sets that keep what matters.
 #[derive(Parser)]
@@ -18,6 +19,8 @@ struct Cli {
 enum Command {
     /// Print counts, topology, bounding box and validation findings of a mesh.
     Info(info::Args),
+    /// Metro error (max, mean, RMS, Hausdorff) of mesh B against the reference mesh A.
+    Metro(metro::Args),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +35,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Info(a) => info::run(a),
+        Command::Metro(a) => metro::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -44,7 +44,20 @@ pub fn run(args: Args) -> Result<()> {
         },
         ..MetroOptions::default()
     };
-    let report = metro(&a, &b, &options)?;
+    let report = metro(&a, &b, &options).map_err(|e| match e {
+        // Name the file the library's message is about.
+        Error::Input(m) => Error::Input(
+            m.replace(
+                "reference mesh",
+                &format!("reference mesh {}", args.a.display()),
+            )
+            .replace(
+                "compared mesh",
+                &format!("compared mesh {}", args.b.display()),
+            ),
+        ),
+        e => e,
+    })?;
     if let Some(prefix) = &args.write_samples {
         for (dir, mesh) in [("forward", &a), ("backward", &b)] {
             let pts = sample_points(mesh, report.target_samples, options.sampling)?;

@@ -198,9 +198,13 @@ impl Prepared {
 impl Reference {
     /// Validates `a` and builds its index.
     pub fn new(a: &Mesh) -> Result<Reference> {
-        Ok(Reference {
-            inner: Prepared::new(a, "reference mesh")?,
-        })
+        let t0 = std::time::Instant::now();
+        let inner = Prepared::new(a, "reference mesh")?;
+        log::debug!(
+            "metro: reference validated and indexed in {:.3?}",
+            t0.elapsed()
+        );
+        Ok(Reference { inner })
     }
 
     /// Bounding-box diagonal of the reference.
@@ -220,7 +224,12 @@ impl Reference {
     pub fn compare(&self, b: &Mesh, options: &MetroOptions) -> Result<MetroReport> {
         let a = &self.inner;
         let b_mesh = b;
+        let t0 = std::time::Instant::now();
         let b = Prepared::new(b, "compared mesh")?;
+        log::debug!(
+            "metro: compared mesh validated and indexed in {:.3?}",
+            t0.elapsed()
+        );
         let region = options.region.as_ref().map(RegionIndex::new).transpose()?;
         let target = options
             .samples
@@ -228,13 +237,16 @@ impl Reference {
 
         let fplan = Plan::new(&a.surface, target, options.sampling);
         let bplan = Plan::new(&b.surface, target, options.sampling);
+        log::debug!("metro: sampling planned in {:.3?}", t0.elapsed());
         if fplan.counts.total() == 0 || bplan.counts.total() == 0 {
             return Err(Error::input(
                 "no samples: enable vertex sampling or raise the sample target",
             ));
         }
         let (fwd, fwd_region) = evaluate(&fplan, &a.surface, &b.bvh, region.as_ref());
+        log::debug!("metro: forward done in {:.3?}", t0.elapsed());
         let (bwd, bwd_region) = evaluate(&bplan, &b.surface, &a.bvh, region.as_ref());
+        log::debug!("metro: backward done in {:.3?}", t0.elapsed());
         let forward = fwd.finish().expect("samples were drawn");
         let backward = bwd.finish().expect("samples were drawn");
         let hausdorff = forward.max.max(backward.max);

@@ -212,24 +212,80 @@ fn closest_on_segment(p: V3, u: V3, v: V3, iu: u8, iv: u8) -> (V3, Feature) {
     }
 }
 
+/// A triangle's box and centroid during the build.
 #[derive(Debug, Clone, Copy)]
-struct Node {
+struct Prim {
     lo: V3,
     hi: V3,
+    c: V3,
+    id: u32,
+}
+
+/// Boxes are stored in f32, rounded outwards, so a node is 32 bytes; the box
+/// distance stays a lower bound of the distance to every triangle inside.
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    lo: [f32; 3],
+    hi: [f32; 3],
     /// Leaf: first triangle; inner: index of the left child (the right one follows it).
     start: u32,
     /// Number of triangles; 0 marks an inner node.
     count: u32,
 }
 
+impl Node {
+    const EMPTY: Node = Node {
+        lo: [f32::INFINITY; 3],
+        hi: [f32::NEG_INFINITY; 3],
+        start: 0,
+        count: 0,
+    };
+}
+
+/// The largest f32 ≤ each coordinate.
+fn round_down(v: V3) -> [f32; 3] {
+    v.map(|x| {
+        let f = x as f32;
+        if f as f64 > x {
+            next_toward_neg_inf(f)
+        } else {
+            f
+        }
+    })
+}
+
+/// The smallest f32 ≥ each coordinate.
+fn round_up(v: V3) -> [f32; 3] {
+    v.map(|x| {
+        let f = x as f32;
+        if (f as f64) < x {
+            -next_toward_neg_inf(-f)
+        } else {
+            f
+        }
+    })
+}
+
+/// The next f32 below a finite `f`.
+fn next_toward_neg_inf(f: f32) -> f32 {
+    if f == 0.0 {
+        -f32::from_bits(1)
+    } else if f > 0.0 {
+        f32::from_bits(f.to_bits() - 1)
+    } else {
+        f32::from_bits(f.to_bits() + 1)
+    }
+}
+
 #[inline]
-fn box_dist2(p: V3, lo: V3, hi: V3) -> f64 {
+fn box_dist2(p: V3, lo: [f32; 3], hi: [f32; 3]) -> f64 {
     let mut d = 0.0;
     for k in 0..3 {
-        let e = if p[k] < lo[k] {
-            lo[k] - p[k]
-        } else if p[k] > hi[k] {
-            p[k] - hi[k]
+        let (l, h) = (lo[k] as f64, hi[k] as f64);
+        let e = if p[k] < l {
+            l - p[k]
+        } else if p[k] > h {
+            p[k] - h
         } else {
             0.0
         };
@@ -290,50 +346,45 @@ impl Bvh {
             .iter()
             .map(|t| Tri::new(t[0], t[1], t[2]))
             .collect();
-        let bounds: Vec<(V3, V3)> = tris.iter().map(Tri::bounds).collect();
-        let centroids: Vec<V3> = bounds
+        // Build on a compact array that is partitioned in place, so every pass over a
+        // node's triangles reads memory sequentially.
+        let mut prims: Vec<Prim> = tris
             .iter()
-            .map(|(lo, hi)| {
-                [
-                    0.5 * (lo[0] + hi[0]),
-                    0.5 * (lo[1] + hi[1]),
-                    0.5 * (lo[2] + hi[2]),
-                ]
+            .enumerate()
+            .map(|(i, t)| {
+                let (lo, hi) = t.bounds();
+                Prim {
+                    lo,
+                    hi,
+                    c: [
+                        0.5 * (lo[0] + hi[0]),
+                        0.5 * (lo[1] + hi[1]),
+                        0.5 * (lo[2] + hi[2]),
+                    ],
+                    id: i as u32,
+                }
             })
             .collect();
-        let mut idx: Vec<u32> = (0..n as u32).collect();
         let mut nodes = Vec::with_capacity(2 * n.div_ceil(LEAF_SIZE).max(1));
-        nodes.push(Node {
-            lo: EMPTY_LO,
-            hi: EMPTY_HI,
-            start: 0,
-            count: 0,
-        });
+        nodes.push(Node::EMPTY);
         if n > 0 {
             let mut work = vec![(0usize, 0usize, n)];
             while let Some((ni, s, e)) = work.pop() {
-                let (lo, hi, clo, chi) = range_bounds(&idx[s..e], &bounds, &centroids);
-                nodes[ni].lo = lo;
-                nodes[ni].hi = hi;
+                let (lo, hi, clo, chi) = range_bounds(&prims[s..e]);
+                nodes[ni].lo = round_down(lo);
+                nodes[ni].hi = round_up(hi);
                 let count = e - s;
                 let split = if count <= LEAF_SIZE {
                     None
                 } else {
-                    sah_split(&mut idx[s..e], &bounds, &centroids, clo, chi, lo, hi)
+                    sah_split(&mut prims[s..e], clo, chi, lo, hi)
                 };
                 match split {
                     Some(m) => {
                         let left = nodes.len();
                         nodes[ni].start = left as u32;
                         nodes[ni].count = 0;
-                        for _ in 0..2 {
-                            nodes.push(Node {
-                                lo: EMPTY_LO,
-                                hi: EMPTY_HI,
-                                start: 0,
-                                count: 0,
-                            });
-                        }
+                        nodes.extend([Node::EMPTY; 2]);
                         work.push((left + 1, s + m, e));
                         work.push((left, s, s + m));
                     }
@@ -344,11 +395,12 @@ impl Bvh {
                 }
             }
         }
-        let ordered: Vec<Tri> = idx.iter().map(|&i| tris[i as usize]).collect();
+        let ids: Vec<u32> = prims.iter().map(|p| p.id).collect();
+        let ordered: Vec<Tri> = ids.iter().map(|&i| tris[i as usize]).collect();
         Bvh {
             nodes,
             tris: ordered,
-            ids: idx,
+            ids,
         }
     }
 
@@ -418,28 +470,18 @@ impl Bvh {
     }
 }
 
-fn range_bounds(idx: &[u32], bounds: &[(V3, V3)], centroids: &[V3]) -> (V3, V3, V3, V3) {
+fn range_bounds(prims: &[Prim]) -> (V3, V3, V3, V3) {
     let (mut lo, mut hi, mut clo, mut chi) = (EMPTY_LO, EMPTY_HI, EMPTY_LO, EMPTY_HI);
-    for &i in idx {
-        let (blo, bhi) = bounds[i as usize];
-        grow(&mut lo, &mut hi, blo, bhi);
-        let c = centroids[i as usize];
-        grow(&mut clo, &mut chi, c, c);
+    for p in prims {
+        grow(&mut lo, &mut hi, p.lo, p.hi);
+        grow(&mut clo, &mut chi, p.c, p.c);
     }
     (lo, hi, clo, chi)
 }
 
 /// Binned SAH split of `idx` in place; returns the size of the left part, or `None`
 /// to keep a leaf.
-fn sah_split(
-    idx: &mut [u32],
-    bounds: &[(V3, V3)],
-    centroids: &[V3],
-    clo: V3,
-    chi: V3,
-    lo: V3,
-    hi: V3,
-) -> Option<usize> {
+fn sah_split(idx: &mut [Prim], clo: V3, chi: V3, lo: V3, hi: V3) -> Option<usize> {
     let n = idx.len();
     let mut best: Option<(f64, usize, usize)> = None; // (cost, axis, bins left of split)
     for axis in 0..3 {
@@ -451,11 +493,10 @@ fn sah_split(
         let mut cnt = [0usize; BINS];
         let mut blo = [EMPTY_LO; BINS];
         let mut bhi = [EMPTY_HI; BINS];
-        for &i in idx.iter() {
-            let b = bin_of(centroids[i as usize][axis], clo[axis], scale);
+        for p in idx.iter() {
+            let b = bin_of(p.c[axis], clo[axis], scale);
             cnt[b] += 1;
-            let (tlo, thi) = bounds[i as usize];
-            grow(&mut blo[b], &mut bhi[b], tlo, thi);
+            grow(&mut blo[b], &mut bhi[b], p.lo, p.hi);
         }
         // Sweep from the right to get the right-side areas, then from the left.
         let mut right_area = [0.0; BINS];
@@ -499,8 +540,7 @@ fn sah_split(
     let scale = BINS as f64 / (chi[axis] - clo[axis]);
     let mut m = 0;
     for k in 0..n {
-        let i = idx[k];
-        if bin_of(centroids[i as usize][axis], clo[axis], scale) < split_bin {
+        if bin_of(idx[k].c[axis], clo[axis], scale) < split_bin {
             idx.swap(k, m);
             m += 1;
         }

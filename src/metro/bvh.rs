@@ -664,6 +664,20 @@ mod tests {
     }
 
     #[test]
+    fn f32_boxes_round_outwards() {
+        let v = [0.1, -0.1, 1.0 / 3.0];
+        let (lo, hi) = (round_down(v), round_up(v));
+        for k in 0..3 {
+            assert!((lo[k] as f64) <= v[k] && (hi[k] as f64) >= v[k]);
+            assert!(hi[k] as f64 - lo[k] as f64 <= 2.0 * f32::EPSILON as f64 * v[k].abs());
+        }
+        // Values exact in f32 stay put; zero rounds to the neighbouring subnormals.
+        assert_eq!(round_down([0.5, 2.0, -4.0]), [0.5, 2.0, -4.0]);
+        assert_eq!(round_up([0.5, 2.0, -4.0]), [0.5, 2.0, -4.0]);
+        assert_eq!(next_toward_neg_inf(0.0), -f32::from_bits(1));
+    }
+
+    #[test]
     fn empty_tree_finds_nothing() {
         let bvh = Bvh::new(&[]);
         assert!(bvh.is_empty());

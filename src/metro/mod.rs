@@ -7,8 +7,7 @@
 //!
 //! Outline:
 //! 1. Sample the reference A deterministically (vertices, edges, similar-triangle face
-//!    lattices; [`sampling`](self#sampling) in `sampling.rs`), about 10 × the larger
-//!    face count by default.
+//!    lattices; `sampling.rs`), about 10 × the larger face count by default.
 //! 2. For every sample, the exact distance to the closest point of B, found with a BVH
 //!    over B's triangles (`bvh.rs`); this is the *forward* error A → B. The *backward*
 //!    error B → A samples B and queries A.

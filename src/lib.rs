@@ -8,12 +8,15 @@
 //!
 //! - [`mesh`]: the indexed triangle mesh, topology, rings, validation and file formats.
 //!   Knows no algorithm.
+//! - [`metro`]: Metro surface error (sampling, BVH closest points, statistics) between
+//!   a reference mesh and an approximation.
 //! - [`sample`]: the embedded sample mesh (the Stanford Bunny).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod error;
 pub mod mesh;
+pub mod metro;
 pub mod sample;
 
 pub use error::{Error, Result};

@@ -1,0 +1,120 @@
+//! Dynamic vertex → face incidence for edge collapse.
+//!
+//! Every vertex owns a contiguous slice `refs[start..start + count]` of face indices.
+//! A collapse rewrites the survivor's slice by appending its new face list at the end
+//! of `refs` (the old slice becomes garbage); the vertices opposite the collapsed edge
+//! drop their dead faces in place. When garbage exceeds the live part, `refs` is
+//! compacted. No per-collapse allocation: all scratch buffers are reused.
+
+/// Faces and incidence lists of the mesh being simplified. Vertex ids are weld ids.
+#[derive(Debug, Clone)]
+pub struct Connectivity {
+    /// Faces as weld-id triples (current).
+    pub faces: Vec<[u32; 3]>,
+    /// Faces as render-vertex triples (current).
+    pub corners: Vec<[u32; 3]>,
+    /// Whether a face is still present.
+    pub alive: Vec<bool>,
+    start: Vec<u32>,
+    count: Vec<u32>,
+    refs: Vec<u32>,
+    live_refs: usize,
+}
+
+impl Connectivity {
+    /// Builds incidence lists for `faces` over `n` vertex slots; faces whose flag in
+    /// `skip` is set are present but listed at no vertex (inert).
+    pub fn new(faces: Vec<[u32; 3]>, corners: Vec<[u32; 3]>, n: usize, skip: &[bool]) -> Self {
+        let mut count = vec![0u32; n];
+        for (f, t) in faces.iter().enumerate() {
+            if !skip[f] {
+                for &v in t {
+                    count[v as usize] += 1;
+                }
+            }
+        }
+        let mut start = vec![0u32; n];
+        let mut acc = 0u32;
+        for v in 0..n {
+            start[v] = acc;
+            acc += count[v];
+        }
+        let mut refs = vec![0u32; acc as usize];
+        let mut fill = start.clone();
+        for (f, t) in faces.iter().enumerate() {
+            if !skip[f] {
+                for &v in t {
+                    refs[fill[v as usize] as usize] = f as u32;
+                    fill[v as usize] += 1;
+                }
+            }
+        }
+        let alive = vec![true; faces.len()];
+        Connectivity {
+            faces,
+            corners,
+            alive,
+            start,
+            count,
+            live_refs: acc as usize,
+            refs,
+        }
+    }
+
+    /// Faces listed at `v` (may include dead faces; check [`Connectivity::alive`]).
+    #[inline]
+    pub fn vertex_faces(&self, v: u32) -> &[u32] {
+        let s = self.start[v as usize] as usize;
+        &self.refs[s..s + self.count[v as usize] as usize]
+    }
+
+    /// Replaces the list of `v` with `list`.
+    pub fn set_vertex_faces(&mut self, v: u32, list: &[u32]) {
+        let v = v as usize;
+        self.live_refs = self.live_refs + list.len() - self.count[v] as usize;
+        if list.len() <= self.count[v] as usize {
+            let s = self.start[v] as usize;
+            self.refs[s..s + list.len()].copy_from_slice(list);
+        } else {
+            self.start[v] = self.refs.len() as u32;
+            self.refs.extend_from_slice(list);
+        }
+        self.count[v] = list.len() as u32;
+        if self.refs.len() > 2 * self.live_refs + 1024 {
+            self.compact();
+        }
+    }
+
+    /// Clears the list of `v`.
+    pub fn clear_vertex(&mut self, v: u32) {
+        self.live_refs -= self.count[v as usize] as usize;
+        self.count[v as usize] = 0;
+    }
+
+    /// Drops dead faces from the list of `v`, in place.
+    pub fn retain_alive(&mut self, v: u32) {
+        let s = self.start[v as usize] as usize;
+        let n = self.count[v as usize] as usize;
+        let mut k = 0;
+        for i in 0..n {
+            let f = self.refs[s + i];
+            if self.alive[f as usize] {
+                self.refs[s + k] = f;
+                k += 1;
+            }
+        }
+        self.count[v as usize] = k as u32;
+        self.live_refs -= n - k;
+    }
+
+    fn compact(&mut self) {
+        let mut refs = Vec::with_capacity(self.live_refs + self.live_refs / 2);
+        for v in 0..self.start.len() {
+            let s = self.start[v] as usize;
+            let n = self.count[v] as usize;
+            self.start[v] = refs.len() as u32;
+            refs.extend_from_slice(&self.refs[s..s + n]);
+        }
+        self.refs = refs;
+    }
+}

@@ -1,0 +1,955 @@
+//! The greedy collapse loop (QSlim 2.1 `MxEdgeQSlim::decimate` / `apply_contraction`)
+//! over [`Connectivity`], with the freezing rules of `METHOD.md` §2.6. See the module
+//! docs of [`crate::simplify`] for the outline.
+
+use super::connectivity::Connectivity;
+use super::constraints::{move_ok, normal_and_quality};
+use super::heap::{Entry, Queue};
+use super::placement::place;
+use super::quadric::Quadric;
+use super::{FreezeMode, Progress, Simplified, SimplifyOptions};
+use crate::mesh::{validate, Mesh, Topology};
+use crate::{Error, Result};
+
+const FROZEN: u8 = 1;
+const LOCKED: u8 = 2;
+const BOUNDARY: u8 = 4;
+const REMOVED: u8 = 8;
+const PARKED: u8 = 16;
+
+/// Smallest cosine between a face's normal and the normal of the input face in the
+/// same slot. Stops drift: a chain of small rotations standing a face on its edge.
+const ANCESTOR_MIN_COS: f64 = 0.3;
+
+/// How often (in collapses) the progress callback is called.
+const PROGRESS_EVERY: usize = 4096;
+
+/// A planned collapse: `w` goes away, `u` survives at `p`.
+#[derive(Debug, Clone, Copy)]
+struct Plan {
+    u: u32,
+    w: u32,
+    p: [f64; 3],
+    cost: f64,
+    half: bool,
+}
+
+/// Incremental simplifier: build once, then [`Simplifier::run_to`] decreasing targets
+/// and take a [`Simplifier::snapshot`] after each. Collapse order is independent of the
+/// targets, so snapshots equal separate runs to those targets.
+pub struct Simplifier<'m> {
+    mesh: &'m Mesh,
+    opts: SimplifyOptions,
+    weld: Vec<u32>,
+    conn: Connectivity,
+    pos: Vec<[f64; 3]>,
+    moved: Vec<bool>,
+    quad: Vec<Quadric>,
+    flags: Vec<u8>,
+    version: Vec<u32>,
+    queue: Queue,
+    frozen_face: Vec<bool>,
+    /// Unit normal of every input face (zero when degenerate).
+    normal0: Vec<[f64; 3]>,
+    live: usize,
+    frozen_live: usize,
+    target: usize,
+    max_cost: f64,
+    collapses: usize,
+    stopped_by_error: bool,
+    /// Set once the queue ran dry under the strict drift rule: from then on only the
+    /// plain flip test applies (see [`ANCESTOR_MIN_COS`]).
+    relaxed: bool,
+    // Scratch, reused across collapses.
+    mark: Vec<u32>,
+    stamp: u32,
+    list: Vec<u32>,
+    nbrs: Vec<u32>,
+    nbrs_u: Vec<u32>,
+    killed: Vec<u32>,
+}
+
+#[inline]
+fn dvec(p: [f32; 3]) -> [f64; 3] {
+    [p[0] as f64, p[1] as f64, p[2] as f64]
+}
+#[inline]
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+#[inline]
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+#[inline]
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+#[inline]
+fn unit(a: [f64; 3]) -> Option<[f64; 3]> {
+    let l = dot(a, a).sqrt();
+    (l > 0.0 && l.is_finite()).then(|| [a[0] / l, a[1] / l, a[2] / l])
+}
+
+impl<'m> Simplifier<'m> {
+    /// Prepares `mesh` for simplification with the faces flagged in `frozen_faces`
+    /// (one flag per face, or empty for none) kept unchanged.
+    pub fn new(mesh: &'m Mesh, frozen_faces: &[bool], opts: &SimplifyOptions) -> Result<Self> {
+        let nf = mesh.faces.len();
+        if !frozen_faces.is_empty() && frozen_faces.len() != nf {
+            return Err(Error::input(format!(
+                "frozen face flags: {} entries for {} faces",
+                frozen_faces.len(),
+                nf
+            )));
+        }
+        if !(opts.boundary_weight >= 0.0 && opts.boundary_weight.is_finite()) {
+            return Err(Error::input(
+                "boundary weight must be finite and non-negative",
+            ));
+        }
+        if !(-1.0..=1.0).contains(&opts.min_normal_cos) {
+            return Err(Error::input("min_normal_cos must lie in [-1, 1]"));
+        }
+        if let super::Target::Ratio(r) = opts.target {
+            if !(0.0..=1.0).contains(&r) {
+                return Err(Error::input(format!("target ratio {r} is not in [0, 1]")));
+            }
+        }
+        let report = validate(mesh);
+        if let Some(f) = report.first_fatal() {
+            return Err(Error::input(format!("cannot simplify this mesh: {f}")));
+        }
+        let topo = Topology::build(mesh)?;
+        let n = mesh.positions.len();
+        let weld = mesh.weld_ids();
+        let faces = topo.faces.clone();
+        let inert: Vec<bool> = faces
+            .iter()
+            .map(|t| t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+            .collect();
+        let pos: Vec<[f64; 3]> = (0..n)
+            .map(|v| dvec(mesh.positions[weld[v] as usize]))
+            .collect();
+        let mut quad = vec![Quadric::default(); n];
+        let mut flags = vec![0u8; n];
+        let mut fnormal = vec![[0.0f64; 3]; nf];
+        for (f, t) in faces.iter().enumerate() {
+            if inert[f] {
+                for &v in t {
+                    flags[v as usize] |= LOCKED;
+                }
+                continue;
+            }
+            let [a, b, c] = t.map(|v| pos[v as usize]);
+            let nrm = cross(sub(b, a), sub(c, a));
+            let area2 = dot(nrm, nrm).sqrt();
+            if let Some(nu) = unit(nrm) {
+                fnormal[f] = nu;
+                let q = Quadric::from_plane(nu, -dot(nu, a), 0.5 * area2);
+                for &v in t {
+                    quad[v as usize].add_assign(&q);
+                }
+            }
+        }
+        // Constraint planes through an edge, perpendicular to face f.
+        let constrain = |quad: &mut Vec<Quadric>, a: u32, b: u32, f: usize| {
+            let (pa, pb) = (pos[a as usize], pos[b as usize]);
+            let e = sub(pb, pa);
+            if let Some(m) = unit(cross(e, fnormal[f])) {
+                let w = opts.boundary_weight * dot(e, e);
+                let q = Quadric::from_plane(m, -dot(m, pa), w);
+                quad[a as usize].add_assign(&q);
+                quad[b as usize].add_assign(&q);
+            }
+        };
+        for &e in &topo.boundary_edges {
+            let [a, b] = topo.edges[e as usize];
+            let f = topo.edge_faces(e)[0] as usize;
+            if inert[f] {
+                continue;
+            }
+            flags[a as usize] |= BOUNDARY;
+            flags[b as usize] |= BOUNDARY;
+            constrain(&mut quad, a, b, f);
+        }
+        let seams = !mesh.weld.is_empty() || mesh.face_groups.is_some();
+        if seams {
+            let corner = |f: usize, v: u32| -> u32 {
+                let k = faces[f].iter().position(|&x| x == v).unwrap_or(0);
+                mesh.faces[f][k]
+            };
+            for (e, &[a, b]) in topo.edges.iter().enumerate() {
+                let ef = topo.edge_faces(e as u32);
+                if ef.len() != 2 || inert[ef[0] as usize] || inert[ef[1] as usize] {
+                    continue;
+                }
+                let (f, g) = (ef[0] as usize, ef[1] as usize);
+                let group_differs = mesh.face_groups.as_ref().is_some_and(|gr| gr[f] != gr[g]);
+                if group_differs || corner(f, a) != corner(g, a) || corner(f, b) != corner(g, b) {
+                    constrain(&mut quad, a, b, f);
+                    constrain(&mut quad, a, b, g);
+                }
+            }
+        }
+        for &v in &topo.non_manifold_vertices {
+            flags[v as usize] |= LOCKED;
+        }
+        for &e in topo
+            .non_manifold_edges
+            .iter()
+            .chain(&topo.inconsistent_edges)
+        {
+            for v in topo.edges[e as usize] {
+                flags[v as usize] |= LOCKED;
+            }
+        }
+        let frozen_face = if frozen_faces.is_empty() {
+            vec![false; nf]
+        } else {
+            frozen_faces.to_vec()
+        };
+        for (f, t) in faces.iter().enumerate() {
+            if frozen_face[f] {
+                for &v in t {
+                    flags[v as usize] |= FROZEN;
+                }
+            }
+        }
+        let frozen_live = frozen_face.iter().filter(|&&x| x).count();
+        let conn = Connectivity::new(faces, mesh.faces.clone(), n, &inert);
+        let mut s = Simplifier {
+            mesh,
+            opts: opts.clone(),
+            weld,
+            conn,
+            pos,
+            moved: vec![false; n],
+            quad,
+            flags,
+            version: vec![0; n],
+            queue: Queue::default(),
+            frozen_face,
+            normal0: fnormal,
+            live: nf,
+            frozen_live,
+            target: nf,
+            max_cost: 0.0,
+            collapses: 0,
+            stopped_by_error: false,
+            relaxed: false,
+            mark: vec![0; n],
+            stamp: 0,
+            list: Vec::new(),
+            nbrs: Vec::new(),
+            nbrs_u: Vec::new(),
+            killed: Vec::new(),
+        };
+        let mut entries = Vec::with_capacity(topo.edges.len());
+        for &[a, b] in &topo.edges {
+            if let Some(p) = s.plan(a, b) {
+                entries.push(Entry {
+                    cost: p.cost,
+                    a,
+                    b,
+                    va: 0,
+                    vb: 0,
+                });
+            }
+        }
+        s.queue = Queue::from_vec(entries);
+        Ok(s)
+    }
+
+    /// Current number of faces.
+    pub fn face_count(&self) -> usize {
+        self.live
+    }
+
+    /// Number of currently frozen faces.
+    pub fn frozen_face_count(&self) -> usize {
+        self.frozen_live
+    }
+
+    /// The collapse of edge (a, b) the rules allow, if any.
+    fn plan(&self, a: u32, b: u32) -> Option<Plan> {
+        let (fa, fb) = (self.flags[a as usize], self.flags[b as usize]);
+        if (fa | fb) & (LOCKED | REMOVED) != 0 || fa & fb & FROZEN != 0 {
+            return None;
+        }
+        let q = self.quad[a as usize].add(&self.quad[b as usize]);
+        if (fa | fb) & FROZEN != 0 {
+            if self.opts.freeze == FreezeMode::Strict {
+                return None;
+            }
+            let (u, w) = if fa & FROZEN != 0 { (a, b) } else { (b, a) };
+            let p = self.pos[u as usize];
+            return Some(Plan {
+                u,
+                w,
+                p,
+                cost: q.eval(p),
+                half: true,
+            });
+        }
+        let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
+        let (p, cost) = place(&q, pa, pb);
+        let (da, db) = (sub(p, pa), sub(p, pb));
+        let (u, w) = if dot(da, da) <= dot(db, db) {
+            (a, b)
+        } else {
+            (b, a)
+        };
+        Some(Plan {
+            u,
+            w,
+            p,
+            cost,
+            half: false,
+        })
+    }
+
+    /// Distinct live neighbours of `v`, ascending, into `self.nbrs`.
+    fn collect_neighbours(&mut self, v: u32) {
+        self.nbrs.clear();
+        for &f in self.conn.vertex_faces(v) {
+            if self.conn.alive[f as usize] {
+                for &x in &self.conn.faces[f as usize] {
+                    if x != v {
+                        self.nbrs.push(x);
+                    }
+                }
+            }
+        }
+        self.nbrs.sort_unstable();
+        self.nbrs.dedup();
+    }
+
+    fn push_edges(&mut self, v: u32) {
+        self.collect_neighbours(v);
+        for i in 0..self.nbrs.len() {
+            let x = self.nbrs[i];
+            let (a, b) = if v < x { (v, x) } else { (x, v) };
+            if let Some(p) = self.plan(a, b) {
+                self.queue.push(Entry {
+                    cost: p.cost,
+                    a,
+                    b,
+                    va: self.version[a as usize],
+                    vb: self.version[b as usize],
+                });
+            }
+        }
+    }
+
+    /// Pushes the edges from `v` to its larger neighbours only (each edge once when
+    /// called for every vertex).
+    fn push_edges_up(&mut self, v: u32) {
+        self.collect_neighbours(v);
+        for i in 0..self.nbrs.len() {
+            let x = self.nbrs[i];
+            if x > v {
+                if let Some(p) = self.plan(v, x) {
+                    self.queue.push(Entry {
+                        cost: p.cost,
+                        a: v,
+                        b: x,
+                        va: self.version[v as usize],
+                        vb: self.version[x as usize],
+                    });
+                }
+            }
+        }
+    }
+
+    #[inline]
+    fn is_stale(&self, e: &Entry) -> bool {
+        (self.flags[e.a as usize] | self.flags[e.b as usize]) & REMOVED != 0
+            || self.version[e.a as usize] != e.va
+            || self.version[e.b as usize] != e.vb
+    }
+
+    /// Collapses until at most `target` faces remain, the error bound is hit, or no
+    /// valid collapse is left. May be called again with a smaller target.
+    pub fn run_to(
+        &mut self,
+        target: usize,
+        progress: &mut dyn FnMut(&Progress) -> bool,
+    ) -> Result<()> {
+        self.target = target;
+        self.stopped_by_error = false;
+        let faces_in = self.conn.faces.len();
+        let mut since = 0usize;
+        while self.live > target {
+            let Some(&top) = self.queue.peek() else {
+                if self.relaxed {
+                    break;
+                }
+                // Second stage: re-queue every edge under the relaxed drift rule. This
+                // happens at the same point of the collapse sequence whatever the
+                // target, so snapshots still equal separate runs.
+                self.relaxed = true;
+                for v in 0..self.flags.len() {
+                    if self.flags[v] & REMOVED == 0 {
+                        self.flags[v] &= !PARKED;
+                        self.version[v] += 1;
+                    }
+                }
+                for v in 0..self.flags.len() as u32 {
+                    if self.flags[v as usize] & REMOVED == 0 {
+                        self.push_edges_up(v);
+                    }
+                }
+                continue;
+            };
+            if self.is_stale(&top) {
+                self.queue.pop();
+                continue;
+            }
+            if self.opts.max_error.is_some_and(|m| top.cost > m) {
+                self.stopped_by_error = true;
+                break;
+            }
+            self.queue.pop();
+            let Some(plan) = self.plan(top.a, top.b) else {
+                continue;
+            };
+            if self.try_collapse(plan) {
+                self.collapses += 1;
+                self.max_cost = self.max_cost.max(plan.cost);
+                since += 1;
+                if since >= PROGRESS_EVERY {
+                    since = 0;
+                    let p = Progress {
+                        faces: self.live,
+                        target,
+                        faces_in,
+                    };
+                    if !progress(&p) {
+                        return Err(Error::Cancelled);
+                    }
+                }
+            } else {
+                self.flags[top.a as usize] |= PARKED;
+                self.flags[top.b as usize] |= PARKED;
+            }
+        }
+        Ok(())
+    }
+
+    /// Releases the given input faces from the frozen set (for LOD chains going from
+    /// fine to coarse). Faces already not frozen are ignored.
+    pub fn unfreeze(&mut self, faces: &[u32]) -> Result<()> {
+        let nf = self.conn.faces.len();
+        for &f in faces {
+            if f as usize >= nf {
+                return Err(Error::input(format!(
+                    "unfreeze: face {f} out of range ({nf} faces)"
+                )));
+            }
+        }
+        for &f in faces {
+            if std::mem::replace(&mut self.frozen_face[f as usize], false) {
+                self.frozen_live -= 1;
+            }
+        }
+        let was: Vec<bool> = self.flags.iter().map(|&x| x & FROZEN != 0).collect();
+        for x in &mut self.flags {
+            *x &= !FROZEN;
+        }
+        for f in 0..nf {
+            if self.frozen_face[f] && self.conn.alive[f] {
+                for v in self.conn.faces[f] {
+                    self.flags[v as usize] |= FROZEN;
+                }
+            }
+        }
+        for (v, &was_frozen) in was.iter().enumerate() {
+            if was_frozen && self.flags[v] & (FROZEN | REMOVED) == 0 {
+                self.version[v] += 1;
+                self.push_edges(v as u32);
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks a planned collapse and performs it if it is valid.
+    fn try_collapse(&mut self, plan: Plan) -> bool {
+        let Plan {
+            mut u,
+            mut w,
+            p,
+            half,
+            ..
+        } = plan;
+        if !self.topology_ok(u, w) {
+            return false;
+        }
+        if !self.seams_ok(u, w) {
+            if half || !self.seams_ok(w, u) {
+                return false;
+            }
+            std::mem::swap(&mut u, &mut w);
+        }
+        if !self.geometry_ok(u, w, p, half) {
+            return false;
+        }
+        self.apply(u, w, p);
+        true
+    }
+
+    /// Link condition, boundary pinching and minimum valence.
+    fn topology_ok(&mut self, u: u32, w: u32) -> bool {
+        self.stamp = self.stamp.wrapping_add(2);
+        if self.stamp < 2 {
+            self.mark.iter_mut().for_each(|m| *m = 0);
+            self.stamp = 2;
+        }
+        let s = self.stamp;
+        let mut nu = 0usize;
+        let mut edge_faces = 0usize;
+        for &f in self.conn.vertex_faces(u) {
+            if !self.conn.alive[f as usize] {
+                continue;
+            }
+            let t = self.conn.faces[f as usize];
+            if t.contains(&w) {
+                edge_faces += 1;
+            }
+            for x in t {
+                if x != u && self.mark[x as usize] != s {
+                    self.mark[x as usize] = s;
+                    nu += 1;
+                }
+            }
+        }
+        if edge_faces == 0 || edge_faces > 2 {
+            return false;
+        }
+        let (mut common, mut extra) = (0usize, 0usize);
+        for &f in self.conn.vertex_faces(w) {
+            if !self.conn.alive[f as usize] {
+                continue;
+            }
+            for x in self.conn.faces[f as usize] {
+                if x == w || x == u {
+                    continue;
+                }
+                let m = self.mark[x as usize];
+                if m == s {
+                    common += 1;
+                    self.mark[x as usize] = s + 1;
+                } else if m != s + 1 {
+                    extra += 1;
+                    self.mark[x as usize] = s + 1;
+                }
+            }
+        }
+        if common != edge_faces {
+            return false;
+        }
+        let bu = self.flags[u as usize] & BOUNDARY != 0;
+        let bw = self.flags[w as usize] & BOUNDARY != 0;
+        if edge_faces == 2 && bu && bw {
+            return false;
+        }
+        if edge_faces == 1 && !(bu && bw) {
+            return false;
+        }
+        let valence = nu - 1 + extra;
+        valence >= if bu || bw { 2 } else { 3 }
+    }
+
+    /// Whether w's render copies map injectively onto u's (see [`super::constraints`]).
+    fn seams_ok(&self, u: u32, w: u32) -> bool {
+        if self.mesh.weld.is_empty() {
+            return true;
+        }
+        let mut pairs = [(u32::MAX, u32::MAX); 2];
+        let mut np = 0;
+        for &f in self.conn.vertex_faces(w) {
+            let fi = f as usize;
+            if !self.conn.alive[fi] || !self.conn.faces[fi].contains(&u) {
+                continue;
+            }
+            let (rw, ru) = self.corners_of(fi, w, u);
+            if np == 2 {
+                return false;
+            }
+            pairs[np] = (rw, ru);
+            np += 1;
+        }
+        if np == 2 {
+            let ((w0, u0), (w1, u1)) = (pairs[0], pairs[1]);
+            if (w0 == w1) != (u0 == u1) {
+                return false;
+            }
+        }
+        for &f in self.conn.vertex_faces(w) {
+            let fi = f as usize;
+            if !self.conn.alive[fi] {
+                continue;
+            }
+            let k = self.conn.faces[fi]
+                .iter()
+                .position(|&x| x == w)
+                .unwrap_or(0);
+            let rw = self.conn.corners[fi][k];
+            if !pairs[..np].iter().any(|&(a, _)| a == rw) {
+                return false;
+            }
+        }
+        true
+    }
+
+    #[inline]
+    fn corners_of(&self, f: usize, w: u32, u: u32) -> (u32, u32) {
+        let t = self.conn.faces[f];
+        let c = self.conn.corners[f];
+        let mut rw = u32::MAX;
+        let mut ru = u32::MAX;
+        for k in 0..3 {
+            if t[k] == w {
+                rw = c[k];
+            } else if t[k] == u {
+                ru = c[k];
+            }
+        }
+        (rw, ru)
+    }
+
+    /// No face that moves may flip or turn into a sliver.
+    fn geometry_ok(&self, u: u32, w: u32, p: [f64; 3], half: bool) -> bool {
+        let min_cos = self.opts.min_normal_cos;
+        let check = |v: u32, other: u32| -> bool {
+            for &f in self.conn.vertex_faces(v) {
+                let fi = f as usize;
+                if !self.conn.alive[fi] {
+                    continue;
+                }
+                let t = self.conn.faces[fi];
+                if t.contains(&other) {
+                    continue;
+                }
+                let before = t.map(|x| self.pos[x as usize]);
+                let mut after = before;
+                for k in 0..3 {
+                    if t[k] == v {
+                        after[k] = p;
+                    }
+                }
+                if !move_ok(before, after, min_cos) {
+                    return false;
+                }
+                // No face may end up facing against the input face it descends from.
+                let (n1, _) = normal_and_quality(after[0], after[1], after[2]);
+                let d = dot(n1, self.normal0[fi]);
+                let c = if self.relaxed { 0.0 } else { ANCESTOR_MIN_COS };
+                if d < 0.0 || d * d < c * c * dot(n1, n1) {
+                    return false;
+                }
+            }
+            true
+        };
+        check(w, u) && (half || check(u, w))
+    }
+
+    /// Performs the collapse of w into u at position p.
+    fn apply(&mut self, u: u32, w: u32, p: [f64; 3]) {
+        let seams = !self.mesh.weld.is_empty();
+        // Render-copy map of w → u from the faces on the edge.
+        let mut pairs = [(u32::MAX, u32::MAX); 2];
+        let mut np = 0;
+        self.killed.clear();
+        self.list.clear();
+        for &f in self.conn.vertex_faces(u) {
+            if self.conn.alive[f as usize] && !self.conn.faces[f as usize].contains(&w) {
+                self.list.push(f);
+            }
+        }
+        let wf_start = self.list.len();
+        let nwf = self.conn.vertex_faces(w).len();
+        for i in 0..nwf {
+            let f = self.conn.vertex_faces(w)[i];
+            let fi = f as usize;
+            if !self.conn.alive[fi] {
+                continue;
+            }
+            if self.conn.faces[fi].contains(&u) {
+                if seams && np < 2 {
+                    pairs[np] = self.corners_of(fi, w, u);
+                    np += 1;
+                }
+                self.conn.alive[fi] = false;
+                self.live -= 1;
+                self.killed.push(f);
+            } else {
+                self.list.push(f);
+            }
+        }
+        for i in wf_start..self.list.len() {
+            let fi = self.list[i] as usize;
+            for k in 0..3 {
+                if self.conn.faces[fi][k] == w {
+                    self.conn.faces[fi][k] = u;
+                    if seams {
+                        let rw = self.conn.corners[fi][k];
+                        if let Some(&(_, ru)) = pairs[..np].iter().find(|&&(a, _)| a == rw) {
+                            self.conn.corners[fi][k] = ru;
+                        }
+                    } else {
+                        self.conn.corners[fi][k] = u;
+                    }
+                }
+            }
+        }
+        let list = std::mem::take(&mut self.list);
+        self.conn.set_vertex_faces(u, &list);
+        self.list = list;
+        self.conn.clear_vertex(w);
+        for i in 0..self.killed.len() {
+            let t = self.conn.faces[self.killed[i] as usize];
+            for x in t {
+                if x != u && x != w {
+                    self.conn.retain_alive(x);
+                }
+            }
+        }
+        let (ui, wi) = (u as usize, w as usize);
+        if self.pos[ui] != p {
+            self.pos[ui] = p;
+            self.moved[ui] = true;
+        }
+        let qw = self.quad[wi];
+        self.quad[ui].add_assign(&qw);
+        if self.flags[wi] & BOUNDARY != 0 {
+            self.flags[ui] |= BOUNDARY;
+        }
+        self.flags[wi] |= REMOVED;
+        self.version[ui] += 1;
+        self.version[wi] += 1;
+        self.push_edges(u);
+        // Parked neighbours get another chance now that their neighbourhood changed.
+        std::mem::swap(&mut self.nbrs, &mut self.nbrs_u);
+        for i in 0..self.nbrs_u.len() {
+            let x = self.nbrs_u[i];
+            if self.flags[x as usize] & PARKED != 0 {
+                self.flags[x as usize] &= !PARKED;
+                self.version[x as usize] += 1;
+                self.push_edges(x);
+            }
+        }
+    }
+
+    /// The current mesh and its bookkeeping.
+    pub fn snapshot(&self) -> Simplified {
+        let m = self.mesh;
+        let nv = m.positions.len();
+        let nf = self.conn.faces.len();
+        let mut new_id = vec![u32::MAX; nv];
+        for f in 0..nf {
+            if self.conn.alive[f] {
+                for r in self.conn.corners[f] {
+                    new_id[r as usize] = 0;
+                }
+            }
+        }
+        let mut vertex_origin = Vec::new();
+        for (r, id) in new_id.iter_mut().enumerate() {
+            if *id == 0 {
+                *id = vertex_origin.len() as u32;
+                vertex_origin.push(r as u32);
+            }
+        }
+        let positions: Vec<[f32; 3]> = vertex_origin
+            .iter()
+            .map(|&r| {
+                let root = self.weld[r as usize] as usize;
+                if self.moved[root] {
+                    self.pos[root].map(|c| c as f32)
+                } else {
+                    m.positions[r as usize]
+                }
+            })
+            .collect();
+        let normals = m
+            .normals
+            .as_ref()
+            .map(|n| vertex_origin.iter().map(|&r| n[r as usize]).collect());
+        let uvs = m
+            .uvs
+            .as_ref()
+            .map(|n| vertex_origin.iter().map(|&r| n[r as usize]).collect());
+        let mut faces = Vec::with_capacity(self.live);
+        let mut face_origin = Vec::with_capacity(self.live);
+        let mut frozen = Vec::with_capacity(self.live);
+        for f in 0..nf {
+            if self.conn.alive[f] {
+                faces.push(self.conn.corners[f].map(|r| new_id[r as usize]));
+                face_origin.push(f as u32);
+                frozen.push(self.frozen_face[f]);
+            }
+        }
+        let face_groups = m
+            .face_groups
+            .as_ref()
+            .map(|g| face_origin.iter().map(|&f| g[f as usize]).collect());
+        let weld = if m.weld.is_empty() {
+            Vec::new()
+        } else {
+            // Representative of each weld class: its first surviving copy.
+            let mut rep = vec![u32::MAX; nv];
+            vertex_origin
+                .iter()
+                .enumerate()
+                .map(|(i, &r)| {
+                    let root = self.weld[r as usize] as usize;
+                    if rep[root] == u32::MAX {
+                        rep[root] = i as u32;
+                    }
+                    rep[root]
+                })
+                .collect()
+        };
+        let file_vertex_count = vertex_origin
+            .iter()
+            .take_while(|&&r| (r as usize) < m.file_vertex_count)
+            .count();
+        let frozen_faces = frozen.iter().filter(|&&x| x).count();
+        let mesh = Mesh {
+            positions,
+            normals,
+            uvs,
+            faces,
+            face_groups,
+            groups: m.groups.clone(),
+            weld,
+            file_vertex_count,
+        };
+        let target_reached = self.live <= self.target;
+        let reason = if target_reached {
+            None
+        } else if self.stopped_by_error {
+            Some(format!(
+                "stopped at {} faces: the next collapse would exceed the maximum error",
+                self.live
+            ))
+        } else if self.frozen_live >= self.target {
+            Some(format!(
+                "stopped at {} faces: the frozen region alone has {} faces, the target is {}",
+                self.live, self.frozen_live, self.target
+            ))
+        } else {
+            Some(format!(
+                "stopped at {} faces ({} frozen): every remaining collapse would flip or \
+                 degenerate a face, break manifoldness or genus, tear a seam, or move a \
+                 frozen or locked vertex",
+                self.live, self.frozen_live
+            ))
+        };
+        Simplified {
+            faces_out: mesh.faces.len(),
+            mesh,
+            vertex_origin,
+            face_origin,
+            frozen,
+            frozen_faces,
+            faces_in: nf,
+            target: self.target,
+            target_reached,
+            reason,
+            error: self.max_cost,
+            collapses: self.collapses,
+        }
+    }
+
+    /// Internal consistency of the working state (for tests): every live face is listed
+    /// at each of its vertices, no live face repeats a vertex or uses a removed vertex,
+    /// and no frozen vertex has moved.
+    pub fn check_state(&self) -> std::result::Result<(), String> {
+        let nf = self.conn.faces.len();
+        let mut live = 0;
+        for f in 0..nf {
+            if !self.conn.alive[f] {
+                continue;
+            }
+            live += 1;
+            let t = self.conn.faces[f];
+            let inert = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
+            for &v in &t {
+                if self.flags[v as usize] & REMOVED != 0 {
+                    return Err(format!("face {f} uses removed vertex {v}"));
+                }
+                if !inert && !self.conn.vertex_faces(v).contains(&(f as u32)) {
+                    return Err(format!("face {f} not listed at vertex {v}"));
+                }
+                if self.weld[self.conn.corners[f][t.iter().position(|&x| x == v).unwrap()] as usize]
+                    != v
+                {
+                    return Err(format!("face {f}: corner of {v} is not one of its copies"));
+                }
+            }
+            if self.frozen_face[f] {
+                for &v in &t {
+                    if self.moved[v as usize] {
+                        return Err(format!("frozen face {f}: vertex {v} moved"));
+                    }
+                }
+                if self.conn.corners[f] != self.mesh.faces[f] {
+                    return Err(format!("frozen face {f} changed its corners"));
+                }
+            }
+        }
+        if live != self.live {
+            return Err(format!("live count {} but {} live faces", self.live, live));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A bumpy open grid with a frozen patch, simplified in small steps with the
+    /// internal invariants checked after every step.
+    #[test]
+    fn state_stays_consistent_step_by_step() {
+        let n = 12;
+        let mut p = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let (x, y) = (i as f32 / n as f32, j as f32 / n as f32);
+                p.push([x, y, 0.1 * (7.0 * x).sin() * (5.0 * y).cos()]);
+            }
+        }
+        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+        let mut f = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        let m = Mesh::from_triangles(p, f);
+        let mut frozen = vec![false; m.faces.len()];
+        for k in [40, 41, 42, 65, 66, 130] {
+            frozen[k] = true;
+        }
+        for strict in [false, true] {
+            let opts = SimplifyOptions::default().strict_freeze(strict);
+            let mut s = Simplifier::new(&m, &frozen, &opts).unwrap();
+            s.check_state().unwrap();
+            let mut t = m.faces.len();
+            while t > 4 {
+                t -= 7;
+                s.run_to(t, &mut |_| true).unwrap();
+                s.check_state().unwrap_or_else(|e| panic!("at {t}: {e}"));
+            }
+        }
+    }
+}

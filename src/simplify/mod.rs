@@ -1,0 +1,208 @@
+//! Selectively densified simplification: Garland–Heckbert quadric edge collapse
+//! (QSlim) to an exact face budget, with a frozen face set that stays bit-identical.
+//!
+//! Reference: M. Garland, P. Heckbert, "Surface simplification using quadric error
+//! metrics", SIGGRAPH 1997, and the QSlim 2.1 sources (`MxQSlim.cxx`,
+//! `MxQMetric3.cxx`); freezing after Cretu & Payeur (see `METHOD.md` §2.6).
+//!
+//! Outline:
+//! 1. validate the mesh (fatal findings are refused with the finding named); build the
+//!    welded topology; vertices of non-manifold edges/vertices, of inconsistently
+//!    oriented edges and of faces that repeat a vertex are *locked* (never touched, and
+//!    such faces are kept as they are);
+//! 2. area-weighted plane quadrics per vertex ([`quadric`]), plus constraint planes
+//!    perpendicular to boundary edges and to seam edges (UV/normal/material
+//!    discontinuities), weighted by `boundary_weight · ℓ²`;
+//! 3. every edge becomes a candidate with its optimal placement and cost
+//!    ([`placement`]) in a lazy-deletion min-heap ([`heap`]); edges with both ends
+//!    frozen never are; an edge with one frozen end is a half-edge collapse onto the
+//!    frozen end (unless [`FreezeMode::Strict`]);
+//! 4. greedily pop the cheapest edge, check it ([`constraints`]: link condition,
+//!    valence, seams, flips, slivers), collapse it ([`connectivity`]), re-queue the
+//!    survivor's edges. Rejected edges are parked and re-queued when their
+//!    neighbourhood changes. Stop at the face budget, at the error bound, or when no
+//!    candidate is left — then say why.
+//!
+//! The collapse order does not depend on the target, so [`Simplifier::run_to`] can be
+//! called with decreasing targets and [`Simplifier::snapshot`] taken after each.
+//!
+//! # Frozen faces
+//! A vertex is frozen when it belongs to a frozen face. Frozen vertices never move and
+//! are never removed, so frozen faces keep their vertices, positions, attributes and
+//! orientation exactly. The output has between `target − 2` and `target` faces
+//! whenever that is reachable; frozen faces count towards the budget.
+//!
+//! # Degenerate and non-manifold input
+//! Faces that repeat a (welded) vertex are kept unchanged and lock their vertices;
+//! zero-area faces take part normally (they add no quadric and may not get worse);
+//! non-manifold and inconsistently oriented parts are locked. Fatal
+//! [`crate::mesh::validate`] findings (NaN coordinates, indices out of range, bad
+//! attribute lengths) are refused with [`crate::Error::Input`].
+//!
+//! # Attributes
+//! Vertices carry their normals and UVs unchanged (the survivor of a collapse keeps its
+//! own). Seams are kept intact: a collapse must map every render copy of the removed
+//! vertex to a distinct copy of the survivor, and seam edges carry constraint planes.
+//! Attribute-aware quadrics are not implemented yet.
+
+pub mod check;
+pub mod connectivity;
+pub mod constraints;
+mod engine;
+pub mod heap;
+pub mod placement;
+pub mod quadric;
+
+pub use engine::Simplifier;
+
+use crate::{Mesh, Result};
+
+/// How big the result should be.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Target {
+    /// An absolute face count (frozen faces included).
+    Faces(usize),
+    /// A fraction of the input face count, rounded to the nearest integer.
+    Ratio(f64),
+}
+
+/// What the frozen region allows next to it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FreezeMode {
+    /// Default: a free vertex may collapse onto a frozen neighbour, which stays where it
+    /// is (half-edge collapse). The frozen faces are untouched, and the transition band
+    /// next to the frozen region can be coarsened.
+    #[default]
+    Border,
+    /// The paper's variant: only edges with both endpoints free are collapsed.
+    Strict,
+}
+
+/// Options of [`simplify`]. `Default` gives QSlim's defaults with a 10 % target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimplifyOptions {
+    /// Face budget. Default: `Ratio(0.1)`.
+    pub target: Target,
+    /// Stop before any collapse whose quadric cost (area-weighted squared distance,
+    /// in model units⁴) exceeds this. Default: none.
+    pub max_error: Option<f64>,
+    /// Freezing rule. Default: [`FreezeMode::Border`].
+    pub freeze: FreezeMode,
+    /// Weight of boundary and seam constraint planes, multiplied by the squared edge
+    /// length. Default: 1000 (QSlim).
+    pub boundary_weight: f64,
+    /// Smallest allowed cosine between a face normal before and after a collapse.
+    /// Default: 0 (any rotation below 90°).
+    pub min_normal_cos: f64,
+}
+
+impl Default for SimplifyOptions {
+    fn default() -> Self {
+        SimplifyOptions {
+            target: Target::Ratio(0.1),
+            max_error: None,
+            freeze: FreezeMode::Border,
+            boundary_weight: 1000.0,
+            min_normal_cos: 0.0,
+        }
+    }
+}
+
+impl SimplifyOptions {
+    /// Target an absolute face count.
+    pub fn faces(mut self, n: usize) -> Self {
+        self.target = Target::Faces(n);
+        self
+    }
+    /// Target a fraction of the input faces.
+    pub fn ratio(mut self, r: f64) -> Self {
+        self.target = Target::Ratio(r);
+        self
+    }
+    /// Bound the quadric cost of any collapse.
+    pub fn max_error(mut self, e: f64) -> Self {
+        self.max_error = Some(e);
+        self
+    }
+    /// Use the strict freezing rule (only free–free edges collapse).
+    pub fn strict_freeze(mut self, strict: bool) -> Self {
+        self.freeze = if strict {
+            FreezeMode::Strict
+        } else {
+            FreezeMode::Border
+        };
+        self
+    }
+    /// Set the boundary/seam constraint weight.
+    pub fn boundary_weight(mut self, w: f64) -> Self {
+        self.boundary_weight = w;
+        self
+    }
+
+    /// The face count this target means for an input of `faces` faces.
+    pub fn target_faces(&self, faces: usize) -> usize {
+        match self.target {
+            Target::Faces(n) => n,
+            Target::Ratio(r) => (r * faces as f64).round().max(0.0) as usize,
+        }
+    }
+}
+
+/// Progress report handed to the callback of [`Simplifier::run_to`].
+#[derive(Debug, Clone, Copy)]
+pub struct Progress {
+    /// Faces now.
+    pub faces: usize,
+    /// Faces wanted.
+    pub target: usize,
+    /// Faces at the start.
+    pub faces_in: usize,
+}
+
+/// The result of a simplification.
+#[derive(Debug, Clone)]
+pub struct Simplified {
+    /// The simplified mesh. Vertices are the surviving input vertices in input order.
+    pub mesh: Mesh,
+    /// For every output vertex, the input vertex it is.
+    pub vertex_origin: Vec<u32>,
+    /// For every output face, the input face it descends from (same index slot).
+    pub face_origin: Vec<u32>,
+    /// Whether each output face is frozen.
+    pub frozen: Vec<bool>,
+    /// Number of frozen faces in the output.
+    pub frozen_faces: usize,
+    /// Faces of the input.
+    pub faces_in: usize,
+    /// Faces of the output.
+    pub faces_out: usize,
+    /// The face budget asked for.
+    pub target: usize,
+    /// Whether `faces_out <= target`.
+    pub target_reached: bool,
+    /// Why the target was not reached (`None` when it was).
+    pub reason: Option<String>,
+    /// Largest quadric cost of any collapse performed.
+    pub error: f64,
+    /// Number of collapses performed.
+    pub collapses: usize,
+}
+
+/// Simplifies `mesh` to `opts.target` faces keeping the faces flagged in
+/// `frozen_faces` (one flag per face, or an empty slice for none) bit-identical.
+pub fn simplify(mesh: &Mesh, frozen_faces: &[bool], opts: &SimplifyOptions) -> Result<Simplified> {
+    simplify_with_progress(mesh, frozen_faces, opts, &mut |_| true)
+}
+
+/// [`simplify`] with a progress callback; returning `false` cancels with
+/// [`crate::Error::Cancelled`].
+pub fn simplify_with_progress(
+    mesh: &Mesh,
+    frozen_faces: &[bool],
+    opts: &SimplifyOptions,
+    progress: &mut dyn FnMut(&Progress) -> bool,
+) -> Result<Simplified> {
+    let mut s = Simplifier::new(mesh, frozen_faces, opts)?;
+    s.run_to(opts.target_faces(mesh.faces.len()), progress)?;
+    Ok(s.snapshot())
+}

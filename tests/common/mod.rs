@@ -1,0 +1,181 @@
+//! Generated test meshes (no files needed).
+#![allow(dead_code)]
+
+use densify::Mesh;
+
+/// An n×n quad grid on [0,1]² in the plane z = h(x, y), split into 2n² triangles.
+pub fn grid(n: usize, h: impl Fn(f32, f32) -> f32) -> Mesh {
+    let mut p = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, y) = (i as f32 / n as f32, j as f32 / n as f32);
+            p.push([x, y, h(x, y)]);
+        }
+    }
+    let mut f = Vec::new();
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    for j in 0..n {
+        for i in 0..n {
+            f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    Mesh::from_triangles(p, f)
+}
+
+/// Axis-aligned unit cube [0,1]³, each side an n×n grid, welded, outward facing.
+pub fn cube(n: usize) -> Mesh {
+    let mut p: Vec<[f32; 3]> = Vec::new();
+    let mut f = Vec::new();
+    let mut index = std::collections::BTreeMap::new();
+    let mut vid = |q: [u32; 3], p: &mut Vec<[f32; 3]>| -> u32 {
+        *index.entry(q).or_insert_with(|| {
+            p.push(q.map(|c| c as f32 / n as f32));
+            (p.len() - 1) as u32
+        })
+    };
+    // For each axis and side, parametrise the square by (s, t).
+    for axis in 0..3 {
+        for side in 0..2u32 {
+            let (a1, a2) = ((axis + 1) % 3, (axis + 2) % 3);
+            let at = |s: u32, t: u32| {
+                let mut q = [0u32; 3];
+                q[axis] = side * n as u32;
+                q[a1] = s;
+                q[a2] = t;
+                q
+            };
+            for t in 0..n as u32 {
+                for s in 0..n as u32 {
+                    let c = [at(s, t), at(s + 1, t), at(s + 1, t + 1), at(s, t + 1)]
+                        .map(|q| vid(q, &mut p));
+                    // (a1, a2, axis) is right-handed, so s×t points along +axis.
+                    if side == 1 {
+                        f.push([c[0], c[1], c[2]]);
+                        f.push([c[0], c[2], c[3]]);
+                    } else {
+                        f.push([c[0], c[2], c[1]]);
+                        f.push([c[0], c[3], c[2]]);
+                    }
+                }
+            }
+        }
+    }
+    Mesh::from_triangles(p, f)
+}
+
+/// Icosphere of radius 1 with `k` subdivisions (20·4^k faces).
+pub fn sphere(k: usize) -> Mesh {
+    let t = (1.0 + 5f64.sqrt()) / 2.0;
+    let mut p: Vec<[f64; 3]> = vec![
+        [-1.0, t, 0.0],
+        [1.0, t, 0.0],
+        [-1.0, -t, 0.0],
+        [1.0, -t, 0.0],
+        [0.0, -1.0, t],
+        [0.0, 1.0, t],
+        [0.0, -1.0, -t],
+        [0.0, 1.0, -t],
+        [t, 0.0, -1.0],
+        [t, 0.0, 1.0],
+        [-t, 0.0, -1.0],
+        [-t, 0.0, 1.0],
+    ];
+    let mut f: Vec<[u32; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..k {
+        let mut mid = std::collections::BTreeMap::new();
+        let mut nf = Vec::new();
+        for t in &f {
+            let mut m = [0u32; 3];
+            for e in 0..3 {
+                let (a, b) = (t[e], t[(e + 1) % 3]);
+                let key = (a.min(b), a.max(b));
+                m[e] = *mid.entry(key).or_insert_with(|| {
+                    let (pa, pb) = (p[a as usize], p[b as usize]);
+                    p.push([
+                        (pa[0] + pb[0]) / 2.0,
+                        (pa[1] + pb[1]) / 2.0,
+                        (pa[2] + pb[2]) / 2.0,
+                    ]);
+                    (p.len() - 1) as u32
+                });
+            }
+            nf.push([t[0], m[0], m[2]]);
+            nf.push([t[1], m[1], m[0]]);
+            nf.push([t[2], m[2], m[1]]);
+            nf.push([m[0], m[1], m[2]]);
+        }
+        f = nf;
+    }
+    let p = p
+        .iter()
+        .map(|v| {
+            let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            [(v[0] / l) as f32, (v[1] / l) as f32, (v[2] / l) as f32]
+        })
+        .collect();
+    Mesh::from_triangles(p, f)
+}
+
+/// Torus with major radius 1, minor radius r, n×m quads, outward facing.
+pub fn torus(n: usize, m: usize, r: f32) -> Mesh {
+    let mut p = Vec::new();
+    for i in 0..n {
+        for j in 0..m {
+            let (u, v) = (
+                i as f32 / n as f32 * std::f32::consts::TAU,
+                j as f32 / m as f32 * std::f32::consts::TAU,
+            );
+            p.push([
+                (1.0 + r * v.cos()) * u.cos(),
+                (1.0 + r * v.cos()) * u.sin(),
+                r * v.sin(),
+            ]);
+        }
+    }
+    let id = |i: usize, j: usize| ((i % n) * m + (j % m)) as u32;
+    let mut f = Vec::new();
+    for i in 0..n {
+        for j in 0..m {
+            f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    Mesh::from_triangles(p, f)
+}
+
+/// A small deterministic PRNG (SplitMix64) for frozen sets and perturbations.
+pub struct Rng(pub u64);
+impl Rng {
+    pub fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    pub fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}

@@ -1,0 +1,283 @@
+//! Simplification: exact results on tiny meshes, invariants on generated ones.
+
+mod common;
+
+use common::{cube, grid, sphere, torus, Rng};
+use densify::mesh::{frozen_faces, Topology};
+use densify::simplify::{check::check_result, simplify, Simplifier, SimplifyOptions};
+use densify::{Error, Mesh};
+
+fn close(a: [f32; 3], b: [f32; 3], eps: f32) -> bool {
+    (0..3).all(|k| (a[k] - b[k]).abs() <= eps)
+}
+
+#[test]
+fn flat_grid_collapses_to_two_triangles_on_its_corners() {
+    let m = grid(4, |_, _| 0.0);
+    let out = simplify(&m, &[], &SimplifyOptions::default().faces(2)).unwrap();
+    check_result(&m, &[], &out).unwrap();
+    assert_eq!(out.faces_out, 2);
+    assert!(out.target_reached);
+    assert_eq!(out.mesh.positions.len(), 4);
+    for c in [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+    ] {
+        assert!(
+            out.mesh.positions.iter().any(|&p| close(p, c, 1e-6)),
+            "corner {c:?}"
+        );
+    }
+    assert!((out.mesh.area() - 1.0).abs() < 1e-6);
+    // Orientation kept: both faces still face +z.
+    for f in &out.mesh.faces {
+        assert!(out.mesh.face_normal(f)[2] > 0.99);
+    }
+}
+
+#[test]
+fn cube_keeps_its_eight_corners() {
+    let m = cube(3);
+    assert_eq!(m.faces.len(), 108);
+    let out = simplify(&m, &[], &SimplifyOptions::default().faces(12)).unwrap();
+    check_result(&m, &[], &out).unwrap();
+    assert_eq!(out.faces_out, 12);
+    assert_eq!(out.mesh.positions.len(), 8);
+    for i in 0..8 {
+        let c = [(i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32];
+        assert!(
+            out.mesh.positions.iter().any(|&p| close(p, c, 1e-5)),
+            "corner {c:?}"
+        );
+    }
+    assert!((out.mesh.area() - 6.0).abs() < 1e-4);
+    // Below 12 faces every collapse would cut a corner; it still goes on (cost > 0)
+    // but must stay a closed genus-0 surface.
+    let out = simplify(&m, &[], &SimplifyOptions::default().faces(4)).unwrap();
+    check_result(&m, &[], &out).unwrap();
+    assert_eq!(
+        out.faces_out, 4,
+        "a tetrahedron is the smallest closed surface"
+    );
+}
+
+#[test]
+fn frozen_face_survives_bit_identical_and_an_unreachable_target_is_reported() {
+    let m = grid(4, |_, _| 0.0);
+    // Frozen: the first triangle of quad (1, 1), all of whose vertices are interior.
+    let mut frozen = vec![false; m.faces.len()];
+    frozen[10] = true;
+    let out = simplify(&m, &frozen, &SimplifyOptions::default().faces(0)).unwrap();
+    check_result(&m, &frozen, &out).unwrap();
+    assert_eq!(out.frozen_faces, 1);
+    // Everything free collapses away (onto the frozen vertices, which stay put), and the
+    // frozen triangle alone is left: the target 0 is unreachable and that is said.
+    assert_eq!(out.faces_out, 1);
+    assert_eq!(
+        out.mesh.faces[0].map(|v| out.vertex_origin[v as usize]),
+        m.faces[10]
+    );
+    assert!(!out.target_reached);
+    assert!(out
+        .reason
+        .as_deref()
+        .unwrap()
+        .contains("frozen region alone has 1 faces"));
+    // A reachable target with the frozen face: between target − 2 and target.
+    let out = simplify(&m, &frozen, &SimplifyOptions::default().faces(8)).unwrap();
+    check_result(&m, &frozen, &out).unwrap();
+    assert!(out.target_reached);
+    assert!((6..=8).contains(&out.faces_out));
+}
+
+#[test]
+fn strict_freeze_never_removes_a_vertex_into_the_frozen_region() {
+    // 2×2 grid; frozen: face 0 = corner (0,0), side midpoint (½,0), centre (½,½).
+    // Border mode: the free side midpoints slide into corners, and (0,½) may also go
+    // onto the frozen corner (0,0): 5 vertices, 4 on the boundary, F = 2·5 − 4 − 2 = 4
+    // (or 5 when (0,½) slides to (0,1) first; the tie is decided by rounding).
+    // Strict mode: (0,½) has only the free corner (0,1) to go to, which keeps the
+    // boundary vertex count at 5 with 6 vertices: F = 2·6 − 5 − 2 = 5.
+    // A zero error bound allows only these cost-free collapses (cutting a corner
+    // costs).
+    let m = grid(2, |_, _| 0.0);
+    let mut frozen = vec![false; m.faces.len()];
+    frozen[0] = true;
+    let opts = SimplifyOptions::default().faces(0).max_error(1e-12);
+    let border = simplify(&m, &frozen, &opts).unwrap();
+    check_result(&m, &frozen, &border).unwrap();
+    let opts = opts.strict_freeze(true);
+    let strict = simplify(&m, &frozen, &opts).unwrap();
+    check_result(&m, &frozen, &strict).unwrap();
+    assert!((4..=5).contains(&border.faces_out));
+    assert_eq!(strict.faces_out, 5);
+    assert!(!strict.target_reached);
+    assert!(strict.reason.as_deref().unwrap().contains("maximum error"));
+    for out in [&border, &strict] {
+        assert!((out.mesh.area() - 1.0).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn open_boundary_keeps_its_outline() {
+    let m = grid(16, |x, y| {
+        0.3 * (3.0 * x).sin() * (3.0 * y).sin() * (1.0 - x) * (1.0 - y)
+    });
+    let out = simplify(&m, &[], &SimplifyOptions::default().faces(60)).unwrap();
+    check_result(&m, &[], &out).unwrap();
+    assert!(out.faces_out <= 60 && out.faces_out >= 58);
+    let topo = Topology::build(&out.mesh).unwrap();
+    assert_eq!(topo.boundary_loops.len(), 1);
+    for &v in &topo.boundary_loops[0] {
+        let p = out.mesh.positions[v as usize];
+        let on_side = p[0].abs() < 1e-3
+            || (p[0] - 1.0).abs() < 1e-3
+            || p[1].abs() < 1e-3
+            || (p[1] - 1.0).abs() < 1e-3;
+        assert!(on_side, "boundary vertex {p:?} left the outline");
+    }
+    for c in [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]] {
+        assert!(topo.boundary_loops[0].iter().any(|&v| {
+            let p = out.mesh.positions[v as usize];
+            (p[0] - c[0]).abs() < 1e-3 && (p[1] - c[1]).abs() < 1e-3
+        }));
+    }
+}
+
+/// Outward orientation on a sphere: every face normal points away from the centre.
+fn all_outward_sphere(m: &Mesh) -> bool {
+    m.faces.iter().enumerate().all(|(i, f)| {
+        let n = m.face_normal(f);
+        let c = f.iter().fold([0.0f64; 3], |a, &v| {
+            let p = m.positions[v as usize];
+            [a[0] + p[0] as f64, a[1] + p[1] as f64, a[2] + p[2] as f64]
+        });
+        let d = n[0] * c[0] + n[1] * c[1] + n[2] * c[2];
+        if d <= -0.1 {
+            eprintln!("face {i} {:?} d {d}", f.map(|v| m.positions[v as usize]));
+        }
+        // Fins standing on the frozen border (d ≈ 0) can occur at unreachable targets;
+        // a flipped face has d ≈ −3.
+        d > -0.1
+    })
+}
+
+#[test]
+fn sphere_and_torus_invariants_with_random_frozen_sets() {
+    for (name, m) in [("sphere", sphere(4)), ("torus", torus(48, 24, 0.35))] {
+        let topo = Topology::build(&m).unwrap();
+        let mut rng = Rng(7);
+        let seeds: Vec<u32> = (0..6)
+            .map(|_| (rng.next() % m.positions.len() as u64) as u32)
+            .collect();
+        for ring in [0, 1, 2] {
+            let frozen = frozen_faces(&topo, &[], &seeds, ring).unwrap();
+            for target in [m.faces.len() / 4, 400, 100] {
+                let opts = SimplifyOptions::default().faces(target);
+                let out = simplify(&m, &frozen, &opts).unwrap();
+                check_result(&m, &frozen, &out)
+                    .unwrap_or_else(|e| panic!("{name} r{ring} t{target}: {e}"));
+                let nfrozen = frozen.iter().filter(|&&x| x).count();
+                if out.target_reached {
+                    assert!(out.faces_out + 2 >= target && out.faces_out <= target);
+                } else {
+                    assert!(
+                        nfrozen * 2 > target,
+                        "{name} r{ring} t{target}: {:?}",
+                        out.reason
+                    );
+                }
+                if name == "sphere" {
+                    assert!(
+                        all_outward_sphere(&out.mesh),
+                        "{name} r{ring} t{target}: a face flipped"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn output_is_deterministic() {
+    let m = torus(40, 20, 0.3);
+    let topo = Topology::build(&m).unwrap();
+    let frozen = frozen_faces(&topo, &[], &[5, 300, 601], 2).unwrap();
+    let opts = SimplifyOptions::default().faces(300);
+    let a = simplify(&m, &frozen, &opts).unwrap();
+    let b = simplify(&m, &frozen, &opts).unwrap();
+    assert_eq!(a.mesh, b.mesh);
+    assert_eq!(a.vertex_origin, b.vertex_origin);
+}
+
+#[test]
+fn stepping_matches_separate_runs() {
+    let m = sphere(3);
+    let opts = SimplifyOptions::default();
+    let mut s = Simplifier::new(&m, &[], &opts).unwrap();
+    for target in [800, 300, 60] {
+        s.run_to(target, &mut |_| true).unwrap();
+        let step = s.snapshot();
+        let direct = simplify(&m, &[], &opts.clone().faces(target)).unwrap();
+        assert_eq!(step.mesh, direct.mesh, "target {target}");
+    }
+}
+
+#[test]
+fn unfreezing_releases_faces_for_coarser_levels() {
+    let m = sphere(3);
+    let topo = Topology::build(&m).unwrap();
+    let f2 = frozen_faces(&topo, &[], &[0, 100], 3).unwrap();
+    let f1 = frozen_faces(&topo, &[], &[0, 100], 1).unwrap();
+    let mut s = Simplifier::new(&m, &f2, &SimplifyOptions::default()).unwrap();
+    s.run_to(600, &mut |_| true).unwrap();
+    let a = s.snapshot();
+    check_result(&m, &f2, &a).unwrap();
+    let release: Vec<u32> = (0..m.faces.len() as u32)
+        .filter(|&f| f2[f as usize] && !f1[f as usize])
+        .collect();
+    s.unfreeze(&release).unwrap();
+    s.run_to(100, &mut |_| true).unwrap();
+    let b = s.snapshot();
+    check_result(&m, &f1, &b).unwrap();
+    assert!(b.target_reached, "{:?}", b.reason);
+    assert!(b.faces_out <= 100 && b.faces_out >= 98);
+}
+
+#[test]
+fn cancel_and_bad_input_give_errors() {
+    let m = sphere(5);
+    let r = densify::simplify::simplify_with_progress(
+        &m,
+        &[],
+        &SimplifyOptions::default().faces(100),
+        &mut |_| false,
+    );
+    assert!(matches!(r, Err(Error::Cancelled)));
+    let mut bad = grid(2, |_, _| 0.0);
+    bad.positions[0][0] = f32::NAN;
+    let e = simplify(&bad, &[], &SimplifyOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("NaN"), "{e}");
+    let e = simplify(&grid(2, |_, _| 0.0), &[true], &SimplifyOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("frozen"), "{e}");
+}
+
+#[test]
+fn degenerate_and_non_manifold_faces_do_not_break_it() {
+    let mut m = grid(6, |x, y| 0.1 * x * y);
+    // A fin: a third face on an interior edge, and a face repeating a vertex.
+    let n = m.positions.len() as u32;
+    m.positions.push([0.5, 0.5, 1.0]);
+    let e = m.faces[20];
+    m.faces.push([e[0], e[1], n]);
+    m.faces.push([e[0], e[0], e[2]]);
+    let out = simplify(&m, &[], &SimplifyOptions::default().faces(10)).unwrap();
+    check_result(&m, &[], &out).unwrap();
+    let last = out
+        .face_origin
+        .iter()
+        .position(|&f| f as usize == m.faces.len() - 1);
+    assert!(last.is_some(), "the degenerate face is kept as it is");
+}

@@ -8,12 +8,14 @@
 //!
 //! - [`mesh`]: the indexed triangle mesh, topology, rings, validation and file formats.
 //!   Knows no algorithm.
+//! - [`sample`]: the embedded sample mesh (the Stanford Bunny).
 //! - [`simplify`]: quadric edge collapse to a face budget with a frozen face set.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod error;
 pub mod mesh;
+pub mod sample;
 pub mod simplify;
 
 pub use error::{Error, Result};

@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod info;
+mod simplify;
 
 /// Level-of-detail sets that keep what matters.
 #[derive(Parser)]
@@ -18,6 +19,9 @@ struct Cli {
 enum Command {
     /// Print counts, topology, bounding box and validation findings of a mesh.
     Info(info::Args),
+    /// Simplify a mesh to a face budget by quadric edge collapse, keeping the n-ring
+    /// faces around given vertices unchanged.
+    Simplify(simplify::Args),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +36,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Info(a) => info::run(a),
+        Command::Simplify(a) => simplify::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,151 @@
+//! `densify simplify MESH --faces N | --ratio R [--lock-vertices FILE] [--ring auto|0..4]
+//! [--strict-freeze] -o OUT [--json]`.
+
+use densify::mesh::{frozen_faces, io, Topology};
+use densify::simplify::{simplify, SimplifyOptions};
+use densify::{Error, Result};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(clap::Args)]
+#[command(group(clap::ArgGroup::new("budget").required(true).args(["faces", "ratio"])))]
+pub struct Args {
+    /// Input mesh (OBJ, glTF/GLB, PLY, OFF, STL).
+    mesh: PathBuf,
+    /// Face budget, frozen faces included.
+    #[arg(long)]
+    faces: Option<usize>,
+    /// Face budget as a fraction of the input faces, in (0, 1].
+    #[arg(long)]
+    ratio: Option<f64>,
+    /// JSON file with the vertices of interest: an array of input vertex indices, or an
+    /// object with a `vertices` array (as `densify detect --json` prints). The n-ring
+    /// faces around them are frozen.
+    #[arg(long, value_name = "FILE")]
+    lock_vertices: Option<PathBuf>,
+    /// Ring size n of the frozen faces: 0 (nothing frozen) to 4, or `auto`: 1 below 3500
+    /// target faces, 2 for 3500–5500, 3 above.
+    #[arg(long, default_value = "auto")]
+    ring: String,
+    /// Collapse only edges with both ends free (default: free vertices may also
+    /// collapse onto the frozen border, which stays in place).
+    #[arg(long)]
+    strict_freeze: bool,
+    /// Output mesh; the format follows the extension.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Print one JSON object with the counts and timing.
+    #[arg(long)]
+    json: bool,
+}
+
+/// The paper's ring rule.
+fn auto_ring(target: usize) -> usize {
+    if target < 3500 {
+        1
+    } else if target <= 5500 {
+        2
+    } else {
+        3
+    }
+}
+
+fn read_vertices(path: &Path) -> Result<Vec<u32>> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let parse_err = |message: String| Error::Parse {
+        path: path.to_path_buf(),
+        line: None,
+        message,
+    };
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| parse_err(format!("not JSON: {e}")))?;
+    let arr = match &v {
+        serde_json::Value::Array(a) => a,
+        serde_json::Value::Object(o) => match o.get("vertices") {
+            Some(serde_json::Value::Array(a)) => a,
+            _ => return Err(parse_err("object has no `vertices` array".into())),
+        },
+        _ => {
+            return Err(parse_err(
+                "expected an array of vertex indices or an object with `vertices`".into(),
+            ))
+        }
+    };
+    arr.iter()
+        .map(|x| {
+            x.as_u64()
+                .and_then(|i| u32::try_from(i).ok())
+                .ok_or_else(|| parse_err(format!("{x} is not a vertex index")))
+        })
+        .collect()
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let mesh = io::read(&args.mesh)?;
+    let nf = mesh.faces.len();
+    let mut opts = SimplifyOptions::default().strict_freeze(args.strict_freeze);
+    opts = match (args.faces, args.ratio) {
+        (Some(n), _) => opts.faces(n),
+        (None, Some(r)) if r > 0.0 && r <= 1.0 => opts.ratio(r),
+        (None, Some(r)) => return Err(Error::input(format!("--ratio {r} is not in (0, 1]"))),
+        (None, None) => unreachable!("clap requires one of --faces, --ratio"),
+    };
+    let target = opts.target_faces(nf);
+    let ring = match args.ring.as_str() {
+        "auto" => auto_ring(target),
+        s => match s.parse::<usize>() {
+            Ok(n) if n <= 4 => n,
+            _ => {
+                return Err(Error::input(format!(
+                    "--ring {s}: expected auto or 0, 1, 2, 3, 4"
+                )))
+            }
+        },
+    };
+    let frozen = match &args.lock_vertices {
+        None => Vec::new(),
+        Some(p) => {
+            let seeds = read_vertices(p)?;
+            if let Some(&bad) = seeds.iter().find(|&&s| s as usize >= mesh.file_vertex_count) {
+                return Err(Error::input(format!(
+                    "{}: vertex {bad} out of range (the mesh has {} vertices)",
+                    p.display(),
+                    mesh.file_vertex_count
+                )));
+            }
+            let topo = Topology::build(&mesh)?;
+            frozen_faces(&topo, &mesh.weld, &seeds, ring)?
+        }
+    };
+    let t0 = Instant::now();
+    let out = simplify(&mesh, &frozen, &opts)?;
+    let seconds = t0.elapsed().as_secs_f64();
+    io::write(&args.output, &out.mesh)?;
+    if args.json {
+        let v = serde_json::json!({
+            "faces_in": out.faces_in,
+            "faces_out": out.faces_out,
+            "target": out.target,
+            "frozen_faces": out.frozen_faces,
+            "ring": ring,
+            "target_reached": out.target_reached,
+            "reason": out.reason,
+            "quadric_error": out.error,
+            "vertices_out": out.mesh.file_vertex_count,
+            "seconds": seconds,
+        });
+        println!("{v}");
+    } else {
+        println!(
+            "{} -> {} faces ({} frozen, ring {}) in {:.3} s",
+            out.faces_in, out.faces_out, out.frozen_faces, ring, seconds
+        );
+    }
+    if let Some(r) = &out.reason {
+        eprintln!("densify: target {} not reached: {r}", out.target);
+    }
+    Ok(())
+}

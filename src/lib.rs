@@ -8,6 +8,8 @@
 //!
 //! - [`mesh`]: the indexed triangle mesh, topology, rings, validation and file formats.
 //!   Knows no algorithm.
+//! - [`metro`]: Metro surface error (sampling, BVH closest points, statistics) between
+//!   a reference mesh and an approximation.
 //! - [`sample`]: the embedded sample mesh (the Stanford Bunny).
 //! - [`simplify`]: quadric edge collapse to a face budget with a frozen face set.
 #![deny(unsafe_code)]
@@ -15,6 +17,7 @@
 
 pub mod error;
 pub mod mesh;
+pub mod metro;
 pub mod sample;
 pub mod simplify;
 

@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod info;
+mod metro;
 mod simplify;
 
 /// Level-of-detail sets that keep what matters.
@@ -19,6 +20,8 @@ struct Cli {
 enum Command {
     /// Print counts, topology, bounding box and validation findings of a mesh.
     Info(info::Args),
+    /// Metro error (max, mean, RMS, Hausdorff) of mesh B against the reference mesh A.
+    Metro(metro::Args),
     /// Simplify a mesh to a face budget by quadric edge collapse, keeping the n-ring
     /// faces around given vertices unchanged.
     Simplify(simplify::Args),
@@ -36,6 +39,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Info(a) => info::run(a),
+        Command::Metro(a) => metro::run(a),
         Command::Simplify(a) => simplify::run(a),
     };
     match result {

@@ -5,9 +5,10 @@
 //! position or neighbourhood changes, which makes older entries stale, and they are
 //! discarded when popped. Ties in cost are broken by the (smaller, larger) endpoint
 //! pair, so the pop order is a total order and the run is deterministic.
+//! Implemented as a 4-ary implicit heap over 32-byte slots whose primary key is the
+//! cost mapped to an order-preserving `u64`.
 
 use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 
 /// One candidate collapse of edge `(a, b)`, `a < b`.
 #[derive(Debug, Clone, Copy)]
@@ -24,56 +25,110 @@ pub struct Entry {
     pub vb: u32,
 }
 
-impl PartialEq for Entry {
-    fn eq(&self, o: &Self) -> bool {
-        self.cmp(o) == Ordering::Equal
-    }
+/// Heap slot: the cost as an order-preserving integer plus the entry.
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    key: u64,
+    e: Entry,
 }
-impl Eq for Entry {}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
+
+impl Slot {
+    #[inline]
+    fn new(e: Entry) -> Slot {
+        // Order-preserving map of f64 onto u64 (costs are >= 0, but stay total).
+        let bits = e.cost.to_bits();
+        let key = if bits >> 63 == 1 {
+            !bits
+        } else {
+            bits | (1 << 63)
+        };
+        Slot { key, e }
     }
-}
-impl Ord for Entry {
-    /// Reversed, so that `BinaryHeap` (a max-heap) pops the cheapest entry first.
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.cost
-            .total_cmp(&self.cost)
-            .then(o.a.cmp(&self.a))
-            .then(o.b.cmp(&self.b))
-            .then(o.va.cmp(&self.va))
-            .then(o.vb.cmp(&self.vb))
+    #[inline]
+    fn less(&self, o: &Slot) -> bool {
+        (self.key, self.e.a, self.e.b, self.e.va, self.e.vb) < (o.key, o.e.a, o.e.b, o.e.va, o.e.vb)
     }
 }
 
-/// Min-heap of [`Entry`].
+/// Arity of the heap: 4 children per node (shallower than binary, siblings share a
+/// cache line pair).
+const D: usize = 4;
+
+/// Min-heap of [`Entry`] (a 4-ary implicit heap), ordered by cost, then by the
+/// endpoint pair and the versions: a total order, so pops are deterministic.
 #[derive(Debug, Default)]
 pub struct Queue {
-    heap: BinaryHeap<Entry>,
+    heap: Vec<Slot>,
 }
 
 impl Queue {
     /// A queue built in O(n) from the given entries.
     pub fn from_vec(v: Vec<Entry>) -> Queue {
-        Queue {
-            heap: BinaryHeap::from(v),
+        let mut q = Queue {
+            heap: v.into_iter().map(Slot::new).collect(),
+        };
+        let n = q.heap.len();
+        if n > 1 {
+            for i in (0..=(n - 2) / D).rev() {
+                q.sift_down(i);
+            }
         }
+        q
     }
     /// Adds an entry.
     #[inline]
     pub fn push(&mut self, e: Entry) {
-        self.heap.push(e);
+        self.heap.push(Slot::new(e));
+        let mut i = self.heap.len() - 1;
+        let s = self.heap[i];
+        while i > 0 {
+            let p = (i - 1) / D;
+            if !s.less(&self.heap[p]) {
+                break;
+            }
+            self.heap[i] = self.heap[p];
+            i = p;
+        }
+        self.heap[i] = s;
     }
     /// The cheapest entry, if any.
     #[inline]
     pub fn peek(&self) -> Option<&Entry> {
-        self.heap.peek()
+        self.heap.first().map(|s| &s.e)
     }
     /// Removes and returns the cheapest entry.
     #[inline]
     pub fn pop(&mut self) -> Option<Entry> {
-        self.heap.pop()
+        let last = self.heap.pop()?;
+        if self.heap.is_empty() {
+            return Some(last.e);
+        }
+        let top = std::mem::replace(&mut self.heap[0], last);
+        self.sift_down(0);
+        Some(top.e)
+    }
+    #[inline]
+    fn sift_down(&mut self, mut i: usize) {
+        let n = self.heap.len();
+        let s = self.heap[i];
+        loop {
+            let c0 = D * i + 1;
+            if c0 >= n {
+                break;
+            }
+            let mut best = c0;
+            for c in c0 + 1..(c0 + D).min(n) {
+                if self.heap[c].less(&self.heap[best]) {
+                    best = c;
+                }
+            }
+            if !self.heap[best].less(&s) {
+                break;
+            }
+            self.heap[i] = self.heap[best];
+            i = best;
+        }
+        self.heap[i] = s;
     }
     /// Number of entries, stale ones included.
     pub fn len(&self) -> usize {
@@ -82,6 +137,13 @@ impl Queue {
     /// Whether no entry is left.
     pub fn is_empty(&self) -> bool {
         self.heap.is_empty()
+    }
+}
+
+impl PartialEq for Entry {
+    fn eq(&self, o: &Self) -> bool {
+        self.cost.total_cmp(&o.cost) == Ordering::Equal
+            && (self.a, self.b, self.va, self.vb) == (o.a, o.b, o.va, o.vb)
     }
 }
 
@@ -101,5 +163,42 @@ mod tests {
         let mut q = Queue::from_vec(vec![e(2.0, 0, 1), e(1.0, 5, 6), e(1.0, 2, 9), e(0.5, 7, 8)]);
         let order: Vec<(u32, u32)> = std::iter::from_fn(|| q.pop()).map(|e| (e.a, e.b)).collect();
         assert_eq!(order, vec![(7, 8), (2, 9), (5, 6), (0, 1)]);
+    }
+
+    #[test]
+    fn agrees_with_sorting_on_many_entries() {
+        let mut x = 12345u64;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut all = Vec::new();
+        let mut q = Queue::default();
+        for i in 0..2000u32 {
+            let e = Entry {
+                cost: (rnd() % 50) as f64 * 0.25,
+                a: i % 7,
+                b: (rnd() % 1000) as u32,
+                va: i,
+                vb: 0,
+            };
+            all.push(e);
+            if i % 3 == 0 {
+                q.push(e);
+            }
+        }
+        let mut q2 = Queue::from_vec(all.iter().copied().filter(|e| e.va % 3 != 0).collect());
+        while let Some(e) = q.pop() {
+            q2.push(e);
+        }
+        all.sort_by(|p, r| {
+            p.cost
+                .total_cmp(&r.cost)
+                .then((p.a, p.b, p.va, p.vb).cmp(&(r.a, r.b, r.va, r.vb)))
+        });
+        let got: Vec<Entry> = std::iter::from_fn(|| q2.pop()).collect();
+        assert_eq!(got, all);
     }
 }

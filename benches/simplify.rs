@@ -1,0 +1,318 @@
+//! Simplification benchmark against meshoptimizer, same meshes, targets and run.
+//!
+//! `cargo bench --bench simplify -- [--reps N] [--meshes a,b,...] [--frozen] [--scaling]`
+//!
+//! For each mesh of /work/shared/meshes (skipped when absent) and each target (10 %,
+//! 1 % and 1500 faces) it runs, interleaved and repeated (median time):
+//! - `densify`: [`densify::simplify::simplify`] (validation and topology included);
+//! - `mo`: meshopt `simplify` (vertices stay at input positions);
+//! - `mo_upd`: meshopt `simplify_with_update` (optimal placement).
+//!
+//! Quality = forward Metro mean error (original → simplified, relative to the
+//! original's bounding-box diagonal) with `densify::metro`, plus the forward max.
+//! With `--frozen` the n-ring faces (ring 2) of deterministic seed vertices are frozen,
+//! about 20 % of the target budget; meshopt gets their vertices locked. With
+//! `--scaling`, times a loop-subdivided-like refinement of the kitten at 100k, 400k
+//! and 1.6M faces to 10 %.
+
+use densify::mesh::{frozen_faces, io, Topology};
+use densify::metro::{MetroOptions, Reference};
+use densify::simplify::{simplify, SimplifyOptions};
+use densify::Mesh;
+use meshopt::{SimplifyOptions as MoOpts, SimplifyVertex, VertexDataAdapter};
+use std::path::Path;
+use std::time::Instant;
+
+const MESHES: &[&str] = &[
+    "stanford-bunny.obj",
+    "armadillo.obj",
+    "horse.ply",
+    "ogre.obj",
+    "fertility.off",
+    "kitten.obj",
+];
+
+/// Positions and welded faces only: the same input for every peer.
+fn position_mesh(m: &Mesh) -> Mesh {
+    let faces = m.welded_faces();
+    let mut used = vec![u32::MAX; m.positions.len()];
+    let mut pos = Vec::new();
+    let faces = faces
+        .iter()
+        .map(|f| {
+            f.map(|v| {
+                if used[v as usize] == u32::MAX {
+                    used[v as usize] = pos.len() as u32;
+                    pos.push(m.positions[v as usize]);
+                }
+                used[v as usize]
+            })
+        })
+        .collect();
+    Mesh::from_triangles(pos, faces)
+}
+
+fn indices(m: &Mesh) -> Vec<u32> {
+    m.faces.iter().flatten().copied().collect()
+}
+
+fn from_indices(pos: Vec<[f32; 3]>, idx: &[u32]) -> Mesh {
+    Mesh::from_triangles(pos, idx.chunks(3).map(|c| [c[0], c[1], c[2]]).collect())
+}
+
+fn mo_simplify(m: &Mesh, target: usize, lock: Option<&[bool]>) -> Mesh {
+    let idx = indices(m);
+    let bytes = meshopt::typed_to_bytes(&m.positions);
+    let adapter = VertexDataAdapter::new(bytes, 12, 0).unwrap();
+    let out = match lock {
+        None => meshopt::simplify(&idx, &adapter, target * 3, 1.0, MoOpts::empty(), None),
+        Some(l) => {
+            meshopt::simplify_with_locks(&idx, &adapter, l, target * 3, 1.0, MoOpts::empty(), None)
+        }
+    };
+    from_indices(m.positions.clone(), &out)
+}
+
+fn mo_update(m: &Mesh, target: usize, lock: Option<&[SimplifyVertex]>) -> Mesh {
+    let mut idx = indices(m);
+    let mut pos = m.positions.clone();
+    let mut attrs = vec![0f32; pos.len()];
+    let n = meshopt::simplify_with_update(
+        &mut idx,
+        &mut pos,
+        &mut attrs,
+        &[],
+        4,
+        lock,
+        target * 3,
+        1.0,
+        MoOpts::empty(),
+        None,
+    );
+    from_indices(pos, &idx[..n])
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Frozen flags: ring-2 faces around seeds drawn until they cover ~20 % of `target`.
+fn frozen_for(m: &Mesh, target: usize) -> Vec<bool> {
+    let topo = Topology::build(m).unwrap();
+    let mut seeds = Vec::new();
+    let mut state = 0x5eed_u64;
+    let want = target / 5;
+    loop {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        seeds.push(((state >> 33) % m.positions.len() as u64) as u32);
+        let f = frozen_faces(&topo, &[], &seeds, 2).unwrap();
+        if f.iter().filter(|&&x| x).count() >= want {
+            return f;
+        }
+    }
+}
+
+fn frozen_kept(orig: &Mesh, frozen: &[bool], out: &Mesh) -> bool {
+    // Every frozen face must appear with bit-identical positions.
+    let key = |m: &Mesh, f: &[u32; 3]| {
+        let mut k: Vec<[u32; 3]> = f
+            .iter()
+            .map(|&v| m.positions[v as usize].map(f32::to_bits))
+            .collect();
+        let r = (0..3).min_by_key(|&i| k[i]).unwrap();
+        k.rotate_left(r);
+        k
+    };
+    let have: std::collections::BTreeSet<Vec<[u32; 3]>> =
+        out.faces.iter().map(|f| key(out, f)).collect();
+    orig.faces
+        .iter()
+        .zip(frozen)
+        .filter(|(_, &z)| z)
+        .all(|(f, _)| have.contains(&key(orig, f)))
+}
+
+struct Row {
+    name: String,
+    peer: &'static str,
+    faces: usize,
+    ms: f64,
+    mean: f64,
+    max: f64,
+    frozen_ok: Option<bool>,
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let reps: usize = args
+        .iter()
+        .position(|a| a == "--reps")
+        .and_then(|i| args.get(i + 1)?.parse().ok())
+        .unwrap_or(3);
+    let only: Option<Vec<String>> = args
+        .iter()
+        .position(|a| a == "--meshes")
+        .and_then(|i| args.get(i + 1))
+        .map(|s| s.split(',').map(str::to_string).collect());
+    let frozen_mode = args.iter().any(|a| a == "--frozen");
+    if args.iter().any(|a| a == "--scaling") {
+        scaling(reps);
+        return;
+    }
+    let dir = Path::new("/work/shared/meshes");
+    let metro_opts = MetroOptions {
+        samples: Some(300_000),
+        ..MetroOptions::default()
+    };
+    println!("| mesh | target | peer | faces | ms (median of {reps}) | fwd mean (% diag) | fwd max (% diag) | frozen kept |");
+    println!("|---|---|---|---|---|---|---|---|");
+    for file in MESHES {
+        if only
+            .as_ref()
+            .is_some_and(|o| !o.iter().any(|x| file.starts_with(x.as_str())))
+        {
+            continue;
+        }
+        let path = dir.join(file);
+        let Ok(raw) = io::read(&path) else {
+            eprintln!("skip {file}: not readable");
+            continue;
+        };
+        let m = position_mesh(&raw);
+        let reference = Reference::new(&m).unwrap();
+        let nf = m.faces.len();
+        for (label, target) in [("10%", nf / 10), ("1%", nf / 100), ("1500", 1500usize)] {
+            let frozen = if frozen_mode {
+                frozen_for(&m, target)
+            } else {
+                Vec::new()
+            };
+            let mut lock_b = vec![false; m.positions.len()];
+            for (f, &z) in m.faces.iter().zip(&frozen) {
+                if z {
+                    for &v in f {
+                        lock_b[v as usize] = true;
+                    }
+                }
+            }
+            let lock_v: Vec<SimplifyVertex> = lock_b
+                .iter()
+                .map(|&l| {
+                    if l {
+                        SimplifyVertex::Lock
+                    } else {
+                        SimplifyVertex::None
+                    }
+                })
+                .collect();
+            let opts = SimplifyOptions::default().faces(target);
+            let mut times = [Vec::new(), Vec::new(), Vec::new()];
+            let mut outs: [Option<Mesh>; 3] = [None, None, None];
+            for _ in 0..reps {
+                let t = Instant::now();
+                let o = simplify(&m, &frozen, &opts).unwrap();
+                times[0].push(t.elapsed().as_secs_f64() * 1e3);
+                outs[0] = Some(o.mesh);
+                let t = Instant::now();
+                let o = mo_simplify(&m, target, frozen_mode.then_some(&lock_b[..]));
+                times[1].push(t.elapsed().as_secs_f64() * 1e3);
+                outs[1] = Some(o);
+                let t = Instant::now();
+                let o = mo_update(&m, target, frozen_mode.then_some(&lock_v[..]));
+                times[2].push(t.elapsed().as_secs_f64() * 1e3);
+                outs[2] = Some(o);
+            }
+            let mut rows = Vec::new();
+            for (k, peer) in ["densify", "mo", "mo_upd"].into_iter().enumerate() {
+                let out = outs[k].take().unwrap();
+                let r = reference.compare(&out, &metro_opts).unwrap();
+                rows.push(Row {
+                    name: file.to_string(),
+                    peer,
+                    faces: out.faces.len(),
+                    ms: median(&mut times[k]),
+                    mean: r.relative.forward.mean * 100.0,
+                    max: r.relative.forward.max * 100.0,
+                    frozen_ok: frozen_mode.then(|| frozen_kept(&m, &frozen, &out)),
+                });
+            }
+            for r in rows {
+                println!(
+                    "| {} | {label} ({target}) | {} | {} | {:.1} | {:.4} | {:.3} | {} |",
+                    r.name,
+                    r.peer,
+                    r.faces,
+                    r.ms,
+                    r.mean,
+                    r.max,
+                    r.frozen_ok.map_or("-".to_string(), |b| b.to_string())
+                );
+            }
+        }
+    }
+}
+
+/// 1-to-4 midpoint subdivision (positions only, no smoothing).
+fn subdivide(m: &Mesh) -> Mesh {
+    let mut pos = m.positions.clone();
+    let mut mid = std::collections::BTreeMap::new();
+    let mut faces = Vec::with_capacity(m.faces.len() * 4);
+    for t in &m.faces {
+        let mut e = [0u32; 3];
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            e[k] = *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                let (p, q) = (pos[a as usize], pos[b as usize]);
+                pos.push([
+                    (p[0] + q[0]) / 2.0,
+                    (p[1] + q[1]) / 2.0,
+                    (p[2] + q[2]) / 2.0,
+                ]);
+                (pos.len() - 1) as u32
+            });
+        }
+        faces.extend([
+            [t[0], e[0], e[2]],
+            [t[1], e[1], e[0]],
+            [t[2], e[2], e[1]],
+            e,
+        ]);
+    }
+    Mesh::from_triangles(pos, faces)
+}
+
+fn scaling(reps: usize) {
+    let raw = io::read(Path::new("/work/shared/meshes/kitten.obj")).expect("kitten.obj");
+    let mut m = position_mesh(&raw);
+    // Bring it to ~100k faces first, then ×4 twice.
+    while m.faces.len() < 90_000 {
+        m = subdivide(&m);
+    }
+    println!("| faces in | densify ms | mo_upd ms | ratio | densify ms / (F log2 F) ×1e6 |");
+    println!("|---|---|---|---|---|");
+    for _ in 0..3 {
+        let nf = m.faces.len();
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for _ in 0..reps {
+            let t = Instant::now();
+            let o = simplify(&m, &[], &SimplifyOptions::default().ratio(0.1)).unwrap();
+            a.push(t.elapsed().as_secs_f64() * 1e3);
+            drop(o);
+            let t = Instant::now();
+            let o = mo_update(&m, nf / 10, None);
+            b.push(t.elapsed().as_secs_f64() * 1e3);
+            drop(o);
+        }
+        let (ta, tb) = (median(&mut a), median(&mut b));
+        let fl = nf as f64 * (nf as f64).log2();
+        println!(
+            "| {nf} | {ta:.0} | {tb:.0} | {:.2} | {:.3} |",
+            ta / tb,
+            ta / fl * 1e6
+        );
+        m = subdivide(&m);
+    }
+}

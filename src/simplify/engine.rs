@@ -420,6 +420,16 @@ impl<'m> Simplifier<'m> {
             };
             if self.try_collapse(plan) {
                 self.collapses += 1;
+                // Lazy deletion leaves ~8 stale entries per collapse: purge them when
+                // they outnumber the live edges (~1.5 per face) about twice.
+                if self.queue.len() > 4 * self.live + 4096 {
+                    let (flags, version) = (&self.flags, &self.version);
+                    self.queue.retain(|e| {
+                        (flags[e.a as usize] | flags[e.b as usize]) & REMOVED == 0
+                            && version[e.a as usize] == e.va
+                            && version[e.b as usize] == e.vb
+                    });
+                }
                 self.max_cost = self.max_cost.max(plan.cost);
                 since += 1;
                 if since >= PROGRESS_EVERY {

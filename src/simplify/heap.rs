@@ -130,6 +130,18 @@ impl Queue {
         }
         self.heap[i] = s;
     }
+    /// Drops the entries `keep` rejects and restores the heap in O(n). Pop order is a
+    /// total order, so this never changes what is popped.
+    pub fn retain(&mut self, mut keep: impl FnMut(&Entry) -> bool) {
+        self.heap.retain(|s| keep(&s.e));
+        let n = self.heap.len();
+        if n > 1 {
+            for i in (0..=(n - 2) / D).rev() {
+                self.sift_down(i);
+            }
+        }
+        self.heap.shrink_to(n + n / 2);
+    }
     /// Number of entries, stale ones included.
     pub fn len(&self) -> usize {
         self.heap.len()

@@ -124,7 +124,7 @@ impl<'m> Simplifier<'m> {
         if let Some(f) = report.first_fatal() {
             return Err(Error::input(format!("cannot simplify this mesh: {f}")));
         }
-        let topo = Topology::build(mesh)?;
+        let mut topo = Topology::build(mesh)?;
         let n = mesh.positions.len();
         let weld = mesh.weld_ids();
         let faces = topo.faces.clone();
@@ -221,6 +221,10 @@ impl<'m> Simplifier<'m> {
             }
         }
         let frozen_live = frozen_face.iter().filter(|&&x| x).count();
+        // Only the edge list is needed from here on; free the rest before the big
+        // allocations (peak memory).
+        let edges = std::mem::take(&mut topo.edges);
+        drop(topo);
         let conn = Connectivity::new(faces, mesh.faces.clone(), n, &inert);
         let mut s = Simplifier {
             mesh,
@@ -249,19 +253,17 @@ impl<'m> Simplifier<'m> {
             nbrs_u: Vec::new(),
             killed: Vec::new(),
         };
-        let mut entries = Vec::with_capacity(topo.edges.len());
-        for &[a, b] in &topo.edges {
-            if let Some(p) = s.plan(a, b) {
-                entries.push(Entry {
-                    cost: p.cost,
-                    a,
-                    b,
-                    va: 0,
-                    vb: 0,
-                });
-            }
-        }
-        s.queue = Queue::from_vec(entries);
+        let queue = Queue::build(edges.iter().filter_map(|&[a, b]| {
+            s.plan(a, b).map(|p| Entry {
+                cost: p.cost,
+                a,
+                b,
+                va: 0,
+                vb: 0,
+            })
+        }));
+        drop(edges);
+        s.queue = queue;
         Ok(s)
     }
 

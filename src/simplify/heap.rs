@@ -64,6 +64,10 @@ pub struct Queue {
 impl Queue {
     /// A queue built in O(n) from the given entries.
     pub fn from_vec(v: Vec<Entry>) -> Queue {
+        Queue::build(v)
+    }
+    /// A queue built in O(n) from the given entries, without an intermediate vector.
+    pub fn build(v: impl IntoIterator<Item = Entry>) -> Queue {
         let mut q = Queue {
             heap: v.into_iter().map(Slot::new).collect(),
         };

@@ -281,3 +281,58 @@ fn degenerate_and_non_manifold_faces_do_not_break_it() {
         .position(|&f| f as usize == m.faces.len() - 1);
     assert!(last.is_some(), "the degenerate face is kept as it is");
 }
+
+#[test]
+fn uv_seam_stays_intact() {
+    // 8×8 bumpy grid; the column x = ½ is a UV seam: faces left of it use the file
+    // vertices, faces right of it use appended copies with u shifted by 1.
+    let n = 8;
+    let mut m = grid(n, |x, y| 0.15 * (5.0 * x).sin() * (4.0 * y).cos());
+    let nv = m.positions.len();
+    let mut uvs: Vec<[f32; 2]> = m.positions.iter().map(|p| [p[0], p[1]]).collect();
+    let mut weld: Vec<u32> = (0..nv as u32).collect();
+    let mut copy = vec![u32::MAX; nv];
+    for j in 0..=n {
+        let v = j * (n + 1) + n / 2;
+        copy[v] = m.positions.len() as u32;
+        m.positions.push(m.positions[v]);
+        uvs.push([uvs[v][0] + 1.0, uvs[v][1]]);
+        weld.push(v as u32);
+    }
+    let right = |m: &Mesh, f: &[u32; 3]| f.iter().map(|&v| m.positions[v as usize][0]).sum::<f32>() > 1.5;
+    for fi in 0..m.faces.len() {
+        let f = m.faces[fi];
+        if right(&m, &f) {
+            m.faces[fi] = f.map(|v| if copy[v as usize] != u32::MAX { copy[v as usize] } else { v });
+        }
+    }
+    m.uvs = Some(uvs);
+    m.weld = weld;
+    m.file_vertex_count = nv;
+    let out = simplify(&m, &[], &SimplifyOptions::default().faces(30)).unwrap();
+    check_result(&m, &[], &out).unwrap();
+    assert!(out.faces_out <= 30);
+    let o = &out.mesh;
+    let uv = o.uvs.as_ref().unwrap();
+    let mut seam_vertices = 0;
+    for f in &o.faces {
+        let is_right = right(o, f);
+        for &v in f {
+            let origin = out.vertex_origin[v as usize] as usize;
+            // Attributes come from the input vertex unchanged.
+            assert_eq!(uv[v as usize], m.uvs.as_ref().unwrap()[origin]);
+            let is_copy = origin >= nv;
+            let on_seam = is_copy || copy[origin] != u32::MAX;
+            if on_seam {
+                // A seam vertex stays on the seam line and faces keep their side's copy.
+                assert!((o.positions[v as usize][0] - 0.5).abs() < 1e-3);
+                assert_eq!(is_copy, is_right, "a face uses the other side's copy");
+            }
+            seam_vertices += on_seam as usize;
+        }
+    }
+    assert!(seam_vertices > 0);
+    // The output's weld ids join the two copies of each surviving seam vertex.
+    let topo = Topology::build(o).unwrap();
+    assert_eq!(topo.boundary_loops.len(), 1, "the seam must not open into a hole");
+}

@@ -387,7 +387,7 @@ impl<'m> Simplifier<'m> {
         let faces_in = self.conn.faces.len();
         let mut since = 0usize;
         while self.live > target {
-            let Some(&top) = self.queue.peek() else {
+            let Some(top) = self.queue.peek() else {
                 if self.relaxed {
                     break;
                 }

@@ -5,8 +5,8 @@
 //! position or neighbourhood changes, which makes older entries stale, and they are
 //! discarded when popped. Ties in cost are broken by the (smaller, larger) endpoint
 //! pair, so the pop order is a total order and the run is deterministic.
-//! Implemented as a 4-ary implicit heap over 32-byte slots whose primary key is the
-//! cost mapped to an order-preserving `u64`.
+//! Implemented as a 4-ary implicit heap over 32-byte slots with one 128-bit key: the
+//! cost mapped to an order-preserving `u64`, then the endpoint pair.
 
 use std::cmp::Ordering;
 
@@ -25,11 +25,15 @@ pub struct Entry {
     pub vb: u32,
 }
 
-/// Heap slot: the cost as an order-preserving integer plus the entry.
+/// Heap slot: one 128-bit key (the cost mapped to an order-preserving integer, then
+/// the endpoint pair) plus the versions. Entries with equal keys are the same edge at
+/// the same cost; at most one of them is current, so their relative order never
+/// changes the outcome.
 #[derive(Debug, Clone, Copy)]
 struct Slot {
-    key: u64,
-    e: Entry,
+    key: u128,
+    va: u32,
+    vb: u32,
 }
 
 impl Slot {
@@ -37,16 +41,28 @@ impl Slot {
     fn new(e: Entry) -> Slot {
         // Order-preserving map of f64 onto u64 (costs are >= 0, but stay total).
         let bits = e.cost.to_bits();
-        let key = if bits >> 63 == 1 {
-            !bits
-        } else {
-            bits | (1 << 63)
-        };
-        Slot { key, e }
+        let c = if bits >> 63 == 1 { !bits } else { bits | (1 << 63) };
+        Slot {
+            key: ((c as u128) << 64) | ((e.a as u128) << 32) | e.b as u128,
+            va: e.va,
+            vb: e.vb,
+        }
     }
     #[inline]
     fn less(&self, o: &Slot) -> bool {
-        (self.key, self.e.a, self.e.b, self.e.va, self.e.vb) < (o.key, o.e.a, o.e.b, o.e.va, o.e.vb)
+        self.key < o.key
+    }
+    #[inline]
+    fn entry(&self) -> Entry {
+        let c = (self.key >> 64) as u64;
+        let bits = if c >> 63 == 1 { c & !(1 << 63) } else { !c };
+        Entry {
+            cost: f64::from_bits(bits),
+            a: (self.key >> 32) as u32,
+            b: self.key as u32,
+            va: self.va,
+            vb: self.vb,
+        }
     }
 }
 
@@ -97,19 +113,19 @@ impl Queue {
     }
     /// The cheapest entry, if any.
     #[inline]
-    pub fn peek(&self) -> Option<&Entry> {
-        self.heap.first().map(|s| &s.e)
+    pub fn peek(&self) -> Option<Entry> {
+        self.heap.first().map(Slot::entry)
     }
     /// Removes and returns the cheapest entry.
     #[inline]
     pub fn pop(&mut self) -> Option<Entry> {
         let last = self.heap.pop()?;
         if self.heap.is_empty() {
-            return Some(last.e);
+            return Some(last.entry());
         }
         let top = std::mem::replace(&mut self.heap[0], last);
         self.sift_down(0);
-        Some(top.e)
+        Some(top.entry())
     }
     #[inline]
     fn sift_down(&mut self, mut i: usize) {
@@ -137,7 +153,7 @@ impl Queue {
     /// Drops the entries `keep` rejects and restores the heap in O(n). Pop order is a
     /// total order, so this never changes what is popped.
     pub fn retain(&mut self, mut keep: impl FnMut(&Entry) -> bool) {
-        self.heap.retain(|s| keep(&s.e));
+        self.heap.retain(|s| keep(&s.entry()));
         let n = self.heap.len();
         if n > 1 {
             for i in (0..=(n - 2) / D).rev() {
@@ -209,12 +225,13 @@ mod tests {
         while let Some(e) = q.pop() {
             q2.push(e);
         }
-        all.sort_by(|p, r| {
-            p.cost
-                .total_cmp(&r.cost)
-                .then((p.a, p.b, p.va, p.vb).cmp(&(r.a, r.b, r.va, r.vb)))
-        });
+        let key = |p: &Entry| (p.cost.to_bits(), p.a, p.b);
+        all.sort_by_key(key);
         let got: Vec<Entry> = std::iter::from_fn(|| q2.pop()).collect();
-        assert_eq!(got, all);
+        assert_eq!(got.iter().map(key).collect::<Vec<_>>(), all.iter().map(key).collect::<Vec<_>>());
+        let mut g = got.clone();
+        g.sort_by_key(|p| (key(p), p.va));
+        all.sort_by_key(|p| (key(p), p.va));
+        assert_eq!(g, all);
     }
 }

@@ -299,11 +299,18 @@ fn uv_seam_stays_intact() {
         uvs.push([uvs[v][0] + 1.0, uvs[v][1]]);
         weld.push(v as u32);
     }
-    let right = |m: &Mesh, f: &[u32; 3]| f.iter().map(|&v| m.positions[v as usize][0]).sum::<f32>() > 1.5;
+    let right =
+        |m: &Mesh, f: &[u32; 3]| f.iter().map(|&v| m.positions[v as usize][0]).sum::<f32>() > 1.5;
     for fi in 0..m.faces.len() {
         let f = m.faces[fi];
         if right(&m, &f) {
-            m.faces[fi] = f.map(|v| if copy[v as usize] != u32::MAX { copy[v as usize] } else { v });
+            m.faces[fi] = f.map(|v| {
+                if copy[v as usize] != u32::MAX {
+                    copy[v as usize]
+                } else {
+                    v
+                }
+            });
         }
     }
     m.uvs = Some(uvs);
@@ -319,14 +326,22 @@ fn uv_seam_stays_intact() {
         let is_right = right(o, f);
         for &v in f {
             let origin = out.vertex_origin[v as usize] as usize;
-            // Attributes come from the input vertex unchanged.
-            assert_eq!(uv[v as usize], m.uvs.as_ref().unwrap()[origin]);
             let is_copy = origin >= nv;
             let on_seam = is_copy || copy[origin] != u32::MAX;
+            let (p, t) = (o.positions[v as usize], uv[v as usize]);
             if on_seam {
-                // A seam vertex stays on the seam line and faces keep their side's copy.
-                assert!((o.positions[v as usize][0] - 0.5).abs() < 1e-3);
+                // A seam vertex stays on the seam line, faces keep their side's copy,
+                // and each side keeps its own u.
+                assert!((p[0] - 0.5).abs() < 1e-3);
                 assert_eq!(is_copy, is_right, "a face uses the other side's copy");
+                let u = if is_copy { 1.5 } else { 0.5 };
+                assert!((t[0] - u).abs() < 1e-3, "seam uv {t:?}");
+            } else {
+                // UVs were (x, y) and are interpolated along collapses: still close.
+                assert!(
+                    (t[0] - p[0]).abs() < 0.1 && (t[1] - p[1]).abs() < 0.1,
+                    "{t:?} at {p:?}"
+                );
             }
             seam_vertices += on_seam as usize;
         }
@@ -334,5 +349,9 @@ fn uv_seam_stays_intact() {
     assert!(seam_vertices > 0);
     // The output's weld ids join the two copies of each surviving seam vertex.
     let topo = Topology::build(o).unwrap();
-    assert_eq!(topo.boundary_loops.len(), 1, "the seam must not open into a hole");
+    assert_eq!(
+        topo.boundary_loops.len(),
+        1,
+        "the seam must not open into a hole"
+    );
 }

@@ -51,6 +51,9 @@ pub struct Simplifier<'m> {
     frozen_face: Vec<bool>,
     /// Unit normal of every input face (zero when degenerate).
     normal0: Vec<[f64; 3]>,
+    /// Working per-render-vertex normals and UVs (interpolated along collapses).
+    normals: Option<Vec<[f32; 3]>>,
+    uvs: Option<Vec<[f32; 2]>>,
     live: usize,
     frozen_live: usize,
     target: usize,
@@ -239,6 +242,8 @@ impl<'m> Simplifier<'m> {
             queue: Queue::default(),
             frozen_face,
             normal0: fnormal,
+            normals: mesh.normals.clone(),
+            uvs: mesh.uvs.clone(),
             live: nf,
             frozen_live,
             target: nf,
@@ -692,7 +697,7 @@ impl<'m> Simplifier<'m> {
                 continue;
             }
             if self.conn.faces[fi].contains(&u) {
-                if seams && np < 2 {
+                if np < 2 {
                     pairs[np] = self.corners_of(fi, w, u);
                     np += 1;
                 }
@@ -732,6 +737,7 @@ impl<'m> Simplifier<'m> {
             }
         }
         let (ui, wi) = (u as usize, w as usize);
+        self.interpolate_attributes(u, w, p, &pairs[..np]);
         if self.pos[ui] != p {
             self.pos[ui] = p;
             self.moved[ui] = true;
@@ -753,6 +759,62 @@ impl<'m> Simplifier<'m> {
                 self.flags[x as usize] &= !PARKED;
                 self.version[x as usize] += 1;
                 self.push_edges(x);
+            }
+        }
+    }
+
+    /// Gives every surviving render copy of `u` the attributes interpolated between it
+    /// and the matching copy of `w` at the projection of `p` onto the edge. A vertex
+    /// that stays where it is (half-edge collapse, frozen) keeps its attributes bit for
+    /// bit.
+    fn interpolate_attributes(&mut self, u: u32, w: u32, p: [f64; 3], pairs: &[(u32, u32)]) {
+        if self.normals.is_none() && self.uvs.is_none() {
+            return;
+        }
+        let (pu, pw) = (self.pos[u as usize], self.pos[w as usize]);
+        let d = sub(pw, pu);
+        let l2 = dot(d, d);
+        if l2 == 0.0 {
+            return;
+        }
+        let t = (dot(sub(p, pu), d) / l2).clamp(0.0, 1.0);
+        if t == 0.0 {
+            return;
+        }
+        // Every render copy of u must have a partner in w; otherwise (a free vertex
+        // merging into a seam vertex) interpolating one side only would tear the seam's
+        // attribute match, so u keeps its attributes.
+        if !self.mesh.weld.is_empty() {
+            for &f in self.conn.vertex_faces(u) {
+                let fi = f as usize;
+                if !self.conn.alive[fi] {
+                    continue;
+                }
+                let (_, ru) = self.corners_of(fi, u32::MAX, u);
+                if !pairs.iter().any(|&(_, x)| x == ru) {
+                    return;
+                }
+            }
+        }
+        let mut done = [u32::MAX; 2];
+        for (k, &(rw, ru)) in pairs.iter().enumerate() {
+            if done.contains(&ru) {
+                continue;
+            }
+            done[k] = ru;
+            let (rw, ru) = (rw as usize, ru as usize);
+            if let Some(n) = &mut self.normals {
+                let m: [f64; 3] =
+                    std::array::from_fn(|c| (1.0 - t) * n[ru][c] as f64 + t * n[rw][c] as f64);
+                let l = dot(m, m).sqrt();
+                if l > 0.0 {
+                    n[ru] = m.map(|c| (c / l) as f32);
+                }
+            }
+            if let Some(uv) = &mut self.uvs {
+                uv[ru] = std::array::from_fn(|c| {
+                    ((1.0 - t) * uv[ru][c] as f64 + t * uv[rw][c] as f64) as f32
+                });
             }
         }
     }
@@ -788,11 +850,11 @@ impl<'m> Simplifier<'m> {
                 }
             })
             .collect();
-        let normals = m
+        let normals = self
             .normals
             .as_ref()
             .map(|n| vertex_origin.iter().map(|&r| n[r as usize]).collect());
-        let uvs = m
+        let uvs = self
             .uvs
             .as_ref()
             .map(|n| vertex_origin.iter().map(|&r| n[r as usize]).collect());

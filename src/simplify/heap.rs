@@ -41,7 +41,11 @@ impl Slot {
     fn new(e: Entry) -> Slot {
         // Order-preserving map of f64 onto u64 (costs are >= 0, but stay total).
         let bits = e.cost.to_bits();
-        let c = if bits >> 63 == 1 { !bits } else { bits | (1 << 63) };
+        let c = if bits >> 63 == 1 {
+            !bits
+        } else {
+            bits | (1 << 63)
+        };
         Slot {
             key: ((c as u128) << 64) | ((e.a as u128) << 32) | e.b as u128,
             va: e.va,
@@ -228,7 +232,10 @@ mod tests {
         let key = |p: &Entry| (p.cost.to_bits(), p.a, p.b);
         all.sort_by_key(key);
         let got: Vec<Entry> = std::iter::from_fn(|| q2.pop()).collect();
-        assert_eq!(got.iter().map(key).collect::<Vec<_>>(), all.iter().map(key).collect::<Vec<_>>());
+        assert_eq!(
+            got.iter().map(key).collect::<Vec<_>>(),
+            all.iter().map(key).collect::<Vec<_>>()
+        );
         let mut g = got.clone();
         g.sort_by_key(|p| (key(p), p.va));
         all.sort_by_key(|p| (key(p), p.va));

@@ -40,10 +40,15 @@
 //! attribute lengths) are refused with [`crate::Error::Input`].
 //!
 //! # Attributes
-//! Vertices carry their normals and UVs unchanged (the survivor of a collapse keeps its
-//! own). Seams are kept intact: a collapse must map every render copy of the removed
-//! vertex to a distinct copy of the survivor, and seam edges carry constraint planes.
-//! Attribute-aware quadrics are not implemented yet.
+//! When the survivor of a collapse moves, its normals and UVs are interpolated between
+//! the two endpoints' matching copies at the projection of the new position onto the
+//! edge (normals renormalised); a survivor that stays put (half-edge collapse onto a
+//! frozen vertex) keeps its attributes bit for bit. Seams are kept intact: a collapse
+//! must map every render copy of the removed vertex to a distinct copy of the
+//! survivor, seam edges (UV, normal or material discontinuities) carry constraint
+//! planes, and a free vertex merging into a seam vertex leaves the seam's attributes
+//! alone. Attribute-aware quadrics (Garland & Heckbert 1998, Hoppe 1999) are not
+//! implemented: attributes do not influence the collapse order.
 
 pub mod check;
 pub mod connectivity;

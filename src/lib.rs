@@ -11,6 +11,7 @@
 //! - [`metro`]: Metro surface error (sampling, BVH closest points, statistics) between
 //!   a reference mesh and an approximation.
 //! - [`sample`]: the embedded sample mesh (the Stanford Bunny).
+//! - [`simplify`]: quadric edge collapse to a face budget with a frozen face set.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -18,6 +19,7 @@ pub mod error;
 pub mod mesh;
 pub mod metro;
 pub mod sample;
+pub mod simplify;
 
 pub use error::{Error, Result};
 pub use mesh::Mesh;

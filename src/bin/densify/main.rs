@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 mod info;
 mod metro;
+mod simplify;
 
 /// Level-of-detail sets that keep what matters.
 #[derive(Parser)]
@@ -21,6 +22,9 @@ enum Command {
     Info(info::Args),
     /// Metro error (max, mean, RMS, Hausdorff) of mesh B against the reference mesh A.
     Metro(metro::Args),
+    /// Simplify a mesh to a face budget by quadric edge collapse, keeping the n-ring
+    /// faces around given vertices unchanged.
+    Simplify(simplify::Args),
 }
 
 fn main() -> ExitCode {
@@ -36,6 +40,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Info(a) => info::run(a),
         Command::Metro(a) => metro::run(a),
+        Command::Simplify(a) => simplify::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -46,7 +46,6 @@ pub struct Simplifier<'m> {
     moved: Vec<bool>,
     quad: Vec<Quadric>,
     flags: Vec<u8>,
-    version: Vec<u32>,
     queue: Queue,
     frozen_face: Vec<bool>,
     /// Unit normal of every input face (zero when degenerate).
@@ -69,6 +68,8 @@ pub struct Simplifier<'m> {
     list: Vec<u32>,
     nbrs: Vec<u32>,
     nbrs_u: Vec<u32>,
+    old_u: Vec<u32>,
+    old_w: Vec<u32>,
     killed: Vec<u32>,
 }
 
@@ -238,7 +239,6 @@ impl<'m> Simplifier<'m> {
             moved: vec![false; n],
             quad,
             flags,
-            version: vec![0; n],
             queue: Queue::default(),
             frozen_face,
             normal0: fnormal,
@@ -256,17 +256,15 @@ impl<'m> Simplifier<'m> {
             list: Vec::new(),
             nbrs: Vec::new(),
             nbrs_u: Vec::new(),
+            old_u: Vec::new(),
+            old_w: Vec::new(),
             killed: Vec::new(),
         };
-        let queue = Queue::build(edges.iter().filter_map(|&[a, b]| {
-            s.plan(a, b).map(|p| Entry {
-                cost: p.cost,
-                a,
-                b,
-                va: 0,
-                vb: 0,
-            })
-        }));
+        let queue = Queue::build(
+            edges
+                .iter()
+                .filter_map(|&[a, b]| s.plan(a, b).map(|p| Entry { cost: p.cost, a, b })),
+        );
         drop(edges);
         s.queue = queue;
         Ok(s)
@@ -320,64 +318,74 @@ impl<'m> Simplifier<'m> {
         })
     }
 
-    /// Distinct live neighbours of `v`, ascending, into `self.nbrs`.
-    fn collect_neighbours(&mut self, v: u32) {
-        self.nbrs.clear();
+    /// Distinct live neighbours of `v`, ascending, into `out`.
+    fn neighbours_into(&self, v: u32, out: &mut Vec<u32>) {
+        out.clear();
         for &f in self.conn.vertex_faces(v) {
             if self.conn.alive[f as usize] {
                 for &x in &self.conn.faces[f as usize] {
                     if x != v {
-                        self.nbrs.push(x);
+                        out.push(x);
                     }
                 }
             }
         }
-        self.nbrs.sort_unstable();
-        self.nbrs.dedup();
+        out.sort_unstable();
+        out.dedup();
     }
 
+    /// Distinct live neighbours of `v`, ascending, into `self.nbrs`.
+    fn collect_neighbours(&mut self, v: u32) {
+        let mut nbrs = std::mem::take(&mut self.nbrs);
+        self.neighbours_into(v, &mut nbrs);
+        self.nbrs = nbrs;
+    }
+
+    /// Re-plans edge (a, b), `a < b`: re-keys, inserts or removes its queue entry.
+    #[inline]
+    fn update_edge(&mut self, a: u32, b: u32) {
+        match self.plan(a, b) {
+            Some(p) => self.queue.set(Entry { cost: p.cost, a, b }),
+            None => self.queue.remove(a, b),
+        }
+    }
+
+    /// Re-plans every edge of `v` (its quadric, position or flags changed).
     fn push_edges(&mut self, v: u32) {
         self.collect_neighbours(v);
         for i in 0..self.nbrs.len() {
             let x = self.nbrs[i];
             let (a, b) = if v < x { (v, x) } else { (x, v) };
-            if let Some(p) = self.plan(a, b) {
-                self.queue.push(Entry {
-                    cost: p.cost,
-                    a,
-                    b,
-                    va: self.version[a as usize],
-                    vb: self.version[b as usize],
-                });
+            self.update_edge(a, b);
+        }
+    }
+
+    /// Queues the edges of `v` that have no entry (ones popped and refused earlier).
+    /// Edges still queued keep their entry: neither end changed, so neither did the
+    /// plan.
+    fn push_missing_edges(&mut self, v: u32) {
+        self.collect_neighbours(v);
+        for i in 0..self.nbrs.len() {
+            let x = self.nbrs[i];
+            let (a, b) = if v < x { (v, x) } else { (x, v) };
+            if !self.queue.contains(a, b) {
+                if let Some(p) = self.plan(a, b) {
+                    self.queue.set(Entry { cost: p.cost, a, b });
+                }
             }
         }
     }
 
-    /// Pushes the edges from `v` to its larger neighbours only (each edge once when
+    /// Re-plans the edges from `v` to its larger neighbours only (each edge once when
     /// called for every vertex).
     fn push_edges_up(&mut self, v: u32) {
         self.collect_neighbours(v);
         for i in 0..self.nbrs.len() {
             let x = self.nbrs[i];
             if x > v {
-                if let Some(p) = self.plan(v, x) {
-                    self.queue.push(Entry {
-                        cost: p.cost,
-                        a: v,
-                        b: x,
-                        va: self.version[v as usize],
-                        vb: self.version[x as usize],
-                    });
-                }
+                self.update_edge(v, x);
             }
         }
-    }
-
-    #[inline]
-    fn is_stale(&self, e: &Entry) -> bool {
-        (self.flags[e.a as usize] | self.flags[e.b as usize]) & REMOVED != 0
-            || self.version[e.a as usize] != e.va
-            || self.version[e.b as usize] != e.vb
     }
 
     /// Collapses until at most `target` faces remain, the error bound is hit, or no
@@ -403,7 +411,6 @@ impl<'m> Simplifier<'m> {
                 for v in 0..self.flags.len() {
                     if self.flags[v] & REMOVED == 0 {
                         self.flags[v] &= !PARKED;
-                        self.version[v] += 1;
                     }
                 }
                 for v in 0..self.flags.len() as u32 {
@@ -413,10 +420,6 @@ impl<'m> Simplifier<'m> {
                 }
                 continue;
             };
-            if self.is_stale(&top) {
-                self.queue.pop();
-                continue;
-            }
             if self.opts.max_error.is_some_and(|m| top.cost > m) {
                 self.stopped_by_error = true;
                 break;
@@ -427,16 +430,6 @@ impl<'m> Simplifier<'m> {
             };
             if self.try_collapse(plan) {
                 self.collapses += 1;
-                // Lazy deletion leaves ~8 stale entries per collapse: purge them when
-                // they outnumber the live edges (~1.5 per face) about twice.
-                if self.queue.len() > 4 * self.live + 4096 {
-                    let (flags, version) = (&self.flags, &self.version);
-                    self.queue.retain(|e| {
-                        (flags[e.a as usize] | flags[e.b as usize]) & REMOVED == 0
-                            && version[e.a as usize] == e.va
-                            && version[e.b as usize] == e.vb
-                    });
-                }
                 self.max_cost = self.max_cost.max(plan.cost);
                 since += 1;
                 if since >= PROGRESS_EVERY {
@@ -487,7 +480,6 @@ impl<'m> Simplifier<'m> {
         }
         for (v, &was_frozen) in was.iter().enumerate() {
             if was_frozen && self.flags[v] & (FROZEN | REMOVED) == 0 {
-                self.version[v] += 1;
                 self.push_edges(v as u32);
             }
         }
@@ -678,6 +670,12 @@ impl<'m> Simplifier<'m> {
     /// Performs the collapse of w into u at position p.
     fn apply(&mut self, u: u32, w: u32, p: [f64; 3]) {
         let seams = !self.mesh.weld.is_empty();
+        let (mut old_u, mut old_w) = (
+            std::mem::take(&mut self.old_u),
+            std::mem::take(&mut self.old_w),
+        );
+        self.neighbours_into(u, &mut old_u);
+        self.neighbours_into(w, &mut old_w);
         // Render-copy map of w → u from the faces on the edge.
         let mut pairs = [(u32::MAX, u32::MAX); 2];
         let mut np = 0;
@@ -748,17 +746,32 @@ impl<'m> Simplifier<'m> {
             self.flags[ui] |= BOUNDARY;
         }
         self.flags[wi] |= REMOVED;
-        self.version[ui] += 1;
-        self.version[wi] += 1;
+        // The edges of w are gone; those of u are re-planned, and the ones u lost
+        // (if any) dropped.
+        for &x in &old_w {
+            let (a, b) = if w < x { (w, x) } else { (x, w) };
+            self.queue.remove(a, b);
+        }
         self.push_edges(u);
+        let mut k = 0;
+        for &x in &old_u {
+            while k < self.nbrs.len() && self.nbrs[k] < x {
+                k += 1;
+            }
+            if x != w && self.nbrs.get(k) != Some(&x) {
+                let (a, b) = if u < x { (u, x) } else { (x, u) };
+                self.queue.remove(a, b);
+            }
+        }
+        self.old_u = old_u;
+        self.old_w = old_w;
         // Parked neighbours get another chance now that their neighbourhood changed.
         std::mem::swap(&mut self.nbrs, &mut self.nbrs_u);
         for i in 0..self.nbrs_u.len() {
             let x = self.nbrs_u[i];
             if self.flags[x as usize] & PARKED != 0 {
                 self.flags[x as usize] &= !PARKED;
-                self.version[x as usize] += 1;
-                self.push_edges(x);
+                self.push_missing_edges(x);
             }
         }
     }

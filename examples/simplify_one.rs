@@ -1,0 +1,71 @@
+//! Simplifies one mesh (position-only, welded) to a target, prints the time and an
+//! FNV-1a hash of the output, so optimisations can be checked for identical results
+//! and profiled: `cargo run --release --example simplify_one -- MESH FACES [REPS] [--frozen]`.
+//! With `--frozen`, the ring-2 faces of every 97th vertex are frozen.
+
+use densify::mesh::{frozen_faces, io, Topology};
+use densify::simplify::{simplify, SimplifyOptions};
+use densify::Mesh;
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::Instant;
+
+fn fnv(h: &mut u64, x: u32) {
+    for b in x.to_le_bytes() {
+        *h ^= b as u64;
+        *h = h.wrapping_mul(0x100_0000_01b3);
+    }
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let frozen_mode = args.iter().any(|a| a == "--frozen");
+    let pos: Vec<&String> = args.iter().filter(|a| !a.starts_with("--")).collect();
+    let (Some(path), Some(faces)) = (pos.first(), pos.get(1).and_then(|s| s.parse().ok())) else {
+        eprintln!("usage: simplify_one MESH FACES [REPS] [--frozen]");
+        return ExitCode::from(2);
+    };
+    let reps: usize = pos.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
+    let raw = match io::read(Path::new(path.as_str())) {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let m = Mesh::from_triangles(raw.positions.clone(), raw.welded_faces());
+    let frozen = if frozen_mode {
+        let seeds: Vec<u32> = (0..m.positions.len() as u32).step_by(97).collect();
+        let topo = Topology::build(&m).unwrap();
+        frozen_faces(&topo, &m.weld_ids(), &seeds, 2).unwrap()
+    } else {
+        Vec::new()
+    };
+    let opts = SimplifyOptions::default().faces(faces);
+    let mut times = Vec::new();
+    let mut hash = 0xcbf2_9ce4_8422_2325u64;
+    for _ in 0..reps {
+        let t = Instant::now();
+        let out = simplify(&m, &frozen, &opts).unwrap();
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+        hash = 0xcbf2_9ce4_8422_2325u64;
+        for p in &out.mesh.positions {
+            for c in p {
+                fnv(&mut hash, c.to_bits());
+            }
+        }
+        for f in &out.mesh.faces {
+            for &v in f {
+                fnv(&mut hash, v);
+            }
+        }
+        fnv(&mut hash, out.collapses as u32);
+    }
+    times.sort_by(f64::total_cmp);
+    println!(
+        "faces_in {} hash {hash:016x} median_ms {:.1}",
+        m.faces.len(),
+        times[times.len() / 2]
+    );
+    ExitCode::SUCCESS
+}

@@ -25,7 +25,7 @@ pub mod validate;
 
 pub use rings::{frozen_faces, vertex_rings};
 pub use topology::Topology;
-pub use validate::{repair, validate, Finding, Repair, RepairLog, Report};
+pub use validate::{first_fatal, repair, validate, Finding, Repair, RepairLog, Report};
 
 /// An indexed triangle mesh with optional per-vertex normals and UVs and optional
 /// per-face group (material) ids.

@@ -175,6 +175,18 @@ impl Report {
 /// Checks a mesh for NaN/inf data, bad indices, repeated indices, zero-area and
 /// duplicate faces, and unreferenced vertices.
 pub fn validate(mesh: &Mesh) -> Report {
+    scan(mesh, false)
+}
+
+/// The first fatal problem [`validate`] would report (the same as
+/// `validate(mesh).first_fatal()`), without the work for the non-fatal ones
+/// (duplicate faces, zero areas, unreferenced vertices): a cheap gate for algorithms.
+pub fn first_fatal(mesh: &Mesh) -> Option<Finding> {
+    scan(mesh, true).findings.into_iter().next()
+}
+
+/// All findings, or with `fatal_only` just the fatal ones (in the same order).
+fn scan(mesh: &Mesh, fatal_only: bool) -> Report {
     let n = mesh.positions.len();
     let mut findings = Vec::new();
     for (name, len, want) in [
@@ -256,6 +268,9 @@ pub fn validate(mesh: &Mesh) -> Report {
             });
             continue;
         }
+        if fatal_only {
+            continue;
+        }
         for &v in f {
             used[v as usize] = true;
         }
@@ -281,7 +296,7 @@ pub fn validate(mesh: &Mesh) -> Report {
         }
     }
     for (v, &u) in used.iter().enumerate() {
-        if !u {
+        if !u && !fatal_only {
             findings.push(Finding::UnreferencedVertex { vertex: v as u32 });
         }
     }
@@ -459,6 +474,20 @@ mod tests {
             .findings
             .contains(&Finding::UnreferencedVertex { vertex: 4 }));
         assert!(r.has_fatal());
+        assert_eq!(
+            first_fatal(&m),
+            Some(Finding::NonFinitePosition { vertex: 3 })
+        );
+        m.positions[3][1] = 0.0;
+        assert_eq!(
+            first_fatal(&m),
+            Some(Finding::IndexOutOfRange { face: 3, index: 7 })
+        );
+        assert_eq!(first_fatal(&m).as_ref(), validate(&m).first_fatal());
+        m.faces.remove(3);
+        assert_eq!(first_fatal(&m), None);
+        assert!(validate(&m).has_fatal() == first_fatal(&m).is_some());
+        m.faces.push([0, 1, 7]);
         assert!(repair(&mut m, Repair::default()).is_err());
     }
 

@@ -8,7 +8,7 @@ use super::heap::{Entry, Queue};
 use super::placement::place;
 use super::quadric::Quadric;
 use super::{FreezeMode, Progress, Simplified, SimplifyOptions};
-use crate::mesh::{validate, Mesh, Topology};
+use crate::mesh::{first_fatal, Mesh, Topology};
 use crate::{Error, Result};
 
 const FROZEN: u8 = 1;
@@ -124,8 +124,7 @@ impl<'m> Simplifier<'m> {
                 return Err(Error::input(format!("target ratio {r} is not in [0, 1]")));
             }
         }
-        let report = validate(mesh);
-        if let Some(f) = report.first_fatal() {
+        if let Some(f) = first_fatal(mesh) {
             return Err(Error::input(format!("cannot simplify this mesh: {f}")));
         }
         let mut topo = Topology::build(mesh)?;
@@ -260,11 +259,19 @@ impl<'m> Simplifier<'m> {
             old_w: Vec::new(),
             killed: Vec::new(),
         };
-        let queue = Queue::build(
+        // Initial plans are independent pure functions of the state: computed in
+        // parallel, collected in edge order, so the queue is the same on any thread
+        // count.
+        let entries: Vec<Option<Entry>> = {
+            use rayon::prelude::*;
+            let s = &s;
             edges
-                .iter()
-                .filter_map(|&[a, b]| s.plan(a, b).map(|p| Entry { cost: p.cost, a, b })),
-        );
+                .par_iter()
+                .with_min_len(4096)
+                .map(|&[a, b]| s.plan(a, b).map(|p| Entry { cost: p.cost, a, b }))
+                .collect()
+        };
+        let queue = Queue::build(entries.into_iter().flatten());
         drop(edges);
         s.queue = queue;
         Ok(s)

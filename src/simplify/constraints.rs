@@ -56,26 +56,34 @@ pub fn normal_and_quality(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> ([f64; 3], f
 /// allowed cosine between the old and the new normal.
 #[inline]
 pub fn move_ok(before: [[f64; 3]; 3], after: [[f64; 3]; 3], min_cos: f64) -> bool {
-    let (n0, q0) = normal_and_quality(before[0], before[1], before[2]);
+    moved_normal(before, after, min_cos).is_some()
+}
+
+/// [`move_ok`], returning the new (unnormalised, twice the area) normal when the move
+/// is fine. The old triangle's quality is only computed when the new one is poor.
+#[inline]
+pub fn moved_normal(before: [[f64; 3]; 3], after: [[f64; 3]; 3], min_cos: f64) -> Option<[f64; 3]> {
     let (n1, q1) = normal_and_quality(after[0], after[1], after[2]);
-    if q1 < MIN_QUALITY && q1 < q0 {
-        return false;
+    if q1 < MIN_QUALITY && q1 < normal_and_quality(before[0], before[1], before[2]).1 {
+        return None;
     }
+    let n0 = cross(sub(before[1], before[0]), sub(before[2], before[0]));
     let l0 = dot(n0, n0);
     if l0 == 0.0 {
-        return q1 > 0.0;
+        return (q1 > 0.0).then_some(n1);
     }
     let d = dot(n0, n1);
     let l1 = dot(n1, n1);
     if l1 == 0.0 {
-        return false;
+        return None;
     }
     // d / sqrt(l0 l1) > min_cos, without the square root.
-    if min_cos >= 0.0 {
+    let ok = if min_cos >= 0.0 {
         d > 0.0 && d * d > min_cos * min_cos * l0 * l1
     } else {
         d > 0.0 || d * d < min_cos * min_cos * l0 * l1
-    }
+    };
+    ok.then_some(n1)
 }
 
 #[cfg(test)]

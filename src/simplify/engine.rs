@@ -3,7 +3,7 @@
 //! docs of [`crate::simplify`] for the outline.
 
 use super::connectivity::Connectivity;
-use super::constraints::{move_ok, normal_and_quality};
+use super::constraints::moved_normal;
 use super::heap::{Entry, Queue};
 use super::placement::place;
 use super::quadric::Quadric;
@@ -68,7 +68,6 @@ pub struct Simplifier<'m> {
     list: Vec<u32>,
     nbrs: Vec<u32>,
     nbrs_u: Vec<u32>,
-    old_u: Vec<u32>,
     old_w: Vec<u32>,
     killed: Vec<u32>,
 }
@@ -255,7 +254,6 @@ impl<'m> Simplifier<'m> {
             list: Vec::new(),
             nbrs: Vec::new(),
             nbrs_u: Vec::new(),
-            old_u: Vec::new(),
             old_w: Vec::new(),
             killed: Vec::new(),
         };
@@ -658,11 +656,10 @@ impl<'m> Simplifier<'m> {
                         after[k] = p;
                     }
                 }
-                if !move_ok(before, after, min_cos) {
+                let Some(n1) = moved_normal(before, after, min_cos) else {
                     return false;
-                }
+                };
                 // No face may end up facing against the input face it descends from.
-                let (n1, _) = normal_and_quality(after[0], after[1], after[2]);
                 let d = dot(n1, self.normal0[fi]);
                 let c = if self.relaxed { 0.0 } else { ANCESTOR_MIN_COS };
                 if d < 0.0 || d * d < c * c * dot(n1, n1) {
@@ -677,11 +674,7 @@ impl<'m> Simplifier<'m> {
     /// Performs the collapse of w into u at position p.
     fn apply(&mut self, u: u32, w: u32, p: [f64; 3]) {
         let seams = !self.mesh.weld.is_empty();
-        let (mut old_u, mut old_w) = (
-            std::mem::take(&mut self.old_u),
-            std::mem::take(&mut self.old_w),
-        );
-        self.neighbours_into(u, &mut old_u);
+        let mut old_w = std::mem::take(&mut self.old_w);
         self.neighbours_into(w, &mut old_w);
         // Render-copy map of w → u from the faces on the edge.
         let mut pairs = [(u32::MAX, u32::MAX); 2];
@@ -753,25 +746,23 @@ impl<'m> Simplifier<'m> {
             self.flags[ui] |= BOUNDARY;
         }
         self.flags[wi] |= REMOVED;
-        // The edges of w are gone; those of u are re-planned, and the ones u lost
-        // (if any) dropped.
+        // The edges of w are gone; those of u are re-planned. u can only lose a
+        // neighbour opposite the collapsed edge (an ear left with no face): drop
+        // that edge.
         for &x in &old_w {
             let (a, b) = if w < x { (w, x) } else { (x, w) };
             self.queue.remove(a, b);
         }
+        self.old_w = old_w;
         self.push_edges(u);
-        let mut k = 0;
-        for &x in &old_u {
-            while k < self.nbrs.len() && self.nbrs[k] < x {
-                k += 1;
-            }
-            if x != w && self.nbrs.get(k) != Some(&x) {
-                let (a, b) = if u < x { (u, x) } else { (x, u) };
-                self.queue.remove(a, b);
+        for i in 0..self.killed.len() {
+            for x in self.conn.faces[self.killed[i] as usize] {
+                if x != u && x != w && self.nbrs.binary_search(&x).is_err() {
+                    let (a, b) = if u < x { (u, x) } else { (x, u) };
+                    self.queue.remove(a, b);
+                }
             }
         }
-        self.old_u = old_u;
-        self.old_w = old_w;
         // Parked neighbours get another chance now that their neighbourhood changed.
         std::mem::swap(&mut self.nbrs, &mut self.nbrs_u);
         for i in 0..self.nbrs_u.len() {

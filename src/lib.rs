@@ -8,9 +8,12 @@
 //!
 //! - [`mesh`]: the indexed triangle mesh, topology, rings, validation and file formats.
 //!   Knows no algorithm.
+//! - [`capi`]: the C ABI (`include/densify.h`); the only module with `unsafe` code.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+#[allow(unsafe_code)]
+pub mod capi;
 pub mod error;
 pub mod mesh;
 

@@ -9,6 +9,8 @@
 //! - [`mesh`]: the indexed triangle mesh, topology, rings, validation and file formats.
 //!   Knows no algorithm.
 //! - [`capi`]: the C ABI (`include/densify.h`); the only module with `unsafe` code.
+//! - [`metro`]: Metro surface error (sampling, BVH closest points, statistics) between
+//!   a reference mesh and an approximation.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -16,6 +18,7 @@
 pub mod capi;
 pub mod error;
 pub mod mesh;
+pub mod metro;
 
 pub use error::{Error, Result};
 pub use mesh::Mesh;

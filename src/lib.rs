@@ -8,10 +8,14 @@
 //!
 //! - [`mesh`]: the indexed triangle mesh, topology, rings, validation and file formats.
 //!   Knows no algorithm.
+//! - [`detect`]: interest-point detectors (neural gas, random baseline) behind one trait.
+//! - [`ipbench`]: the human-marked interest point benchmark (FNE, FPE, WME).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod detect;
 pub mod error;
+pub mod ipbench;
 pub mod mesh;
 
 pub use error::{Error, Result};

@@ -4,7 +4,10 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod detect;
 mod info;
+mod ipbench;
+mod load;
 
 /// Level-of-detail sets that keep what matters.
 #[derive(Parser)]
@@ -18,6 +21,10 @@ struct Cli {
 enum Command {
     /// Print counts, topology, bounding box and validation findings of a mesh.
     Info(info::Args),
+    /// Detect interest points and print or write them as JSON.
+    Detect(detect::Args),
+    /// Score detectors on the human-marked interest point benchmark.
+    Ipbench(ipbench::Args),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +39,8 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Info(a) => info::run(a),
+        Command::Detect(a) => detect::run(a),
+        Command::Ipbench(a) => ipbench::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

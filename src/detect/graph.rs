@@ -1,0 +1,257 @@
+//! Tessellation of a trained node map and the density test that picks interest nodes.
+//!
+//! References: Martinetz & Schulten, "Topology representing networks", Neural Networks
+//! 7(3), 1994 (competitive Hebbian learning: joining the nearest and second-nearest unit of
+//! every input yields the Delaunay edges induced by the data manifold); Cretu & Payeur
+//! (Delaunay of the node map, mean edge length as threshold, short-edge nodes are
+//! interest points).
+//!
+//! - [`chl_edges`]: for every surface sample, the edge between its nearest and
+//!   second-nearest node (k-d tree, ties by node index). Only nodes whose Voronoi cells
+//!   touch on the surface are joined, so a closed object is never tessellated through its
+//!   interior or from front to back.
+//! - [`delaunay2d_edges`]: 2D Delaunay of the nodes projected on their principal plane —
+//!   right for height fields only.
+//! - [`interest_nodes`]: τ = mean length over the unique edges; rule R1 marks every node
+//!   with at least one edge of length ≤ τ, rule R2 every node all of whose edges are ≤ τ.
+//!   Nodes without edges are never marked.
+
+use kiddo::immutable::float::kdtree::ImmutableKdTree;
+use kiddo::SquaredEuclidean;
+use serde::{Deserialize, Serialize};
+use spade::{DelaunayTriangulation, Point2, Triangulation};
+use std::num::NonZeroUsize;
+
+/// Which graph is built on the trained nodes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Tessellation {
+    /// Competitive Hebbian (induced Delaunay) graph from dense surface samples.
+    Chl,
+    /// 2D Delaunay of the nodes projected on their best-fit plane (height fields).
+    Delaunay2d,
+}
+
+/// Which nodes count as interest nodes once the long edges are gone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InterestRule {
+    /// R1, the paper's: a node with at least one edge no longer than the threshold.
+    R1,
+    /// R2, strict: a node with edges, all of them no longer than the threshold.
+    R2,
+}
+
+/// Unique undirected edges `[a, b]`, `a < b`, sorted, of the competitive Hebbian graph of
+/// `nodes` over `samples`.
+pub fn chl_edges(nodes: &[[f32; 3]], samples: &[[f32; 3]]) -> Vec<[u32; 2]> {
+    if nodes.len() < 2 {
+        return Vec::new();
+    }
+    let tree: ImmutableKdTree<f32, u32, 3, 32> = ImmutableKdTree::new_from_slice(nodes);
+    let qty = NonZeroUsize::new(3.min(nodes.len())).expect("non-zero");
+    let mut edges = Vec::with_capacity(samples.len());
+    for s in samples {
+        let mut nn = tree.nearest_n::<SquaredEuclidean>(s, qty);
+        // Exact ties by node index, so the graph does not depend on the tree layout.
+        nn.sort_by(|a, b| a.distance.total_cmp(&b.distance).then(a.item.cmp(&b.item)));
+        let (a, b) = (nn[0].item, nn[1].item);
+        edges.push(if a < b { [a, b] } else { [b, a] });
+    }
+    edges.sort_unstable();
+    edges.dedup();
+    edges
+}
+
+/// Unique undirected edges of the 2D Delaunay triangulation of `nodes` projected on the
+/// plane of their two largest principal axes. Coincident projections keep the first node.
+pub fn delaunay2d_edges(nodes: &[[f32; 3]]) -> Vec<[u32; 2]> {
+    if nodes.len() < 2 {
+        return Vec::new();
+    }
+    let (mean, axes) = principal_axes(nodes);
+    let mut tri: DelaunayTriangulation<Point2<f64>> = DelaunayTriangulation::new();
+    let mut handle_node: Vec<u32> = Vec::new();
+    for (i, p) in nodes.iter().enumerate() {
+        let d = [
+            p[0] as f64 - mean[0],
+            p[1] as f64 - mean[1],
+            p[2] as f64 - mean[2],
+        ];
+        let x = d[0] * axes[0][0] + d[1] * axes[0][1] + d[2] * axes[0][2];
+        let y = d[0] * axes[1][0] + d[1] * axes[1][1] + d[2] * axes[1][2];
+        if let Ok(h) = tri.insert(Point2::new(x, y)) {
+            if h.index() == handle_node.len() {
+                handle_node.push(i as u32);
+            }
+        }
+    }
+    let mut edges: Vec<[u32; 2]> = tri
+        .undirected_edges()
+        .map(|e| {
+            let [a, b] = e.vertices().map(|v| handle_node[v.fix().index()]);
+            if a < b {
+                [a, b]
+            } else {
+                [b, a]
+            }
+        })
+        .collect();
+    edges.sort_unstable();
+    edges.dedup();
+    edges
+}
+
+/// Mean and the two leading eigenvectors of the covariance of `pts` (Jacobi rotations).
+fn principal_axes(pts: &[[f32; 3]]) -> ([f64; 3], [[f64; 3]; 2]) {
+    let n = pts.len() as f64;
+    let mut mean = [0f64; 3];
+    for p in pts {
+        for k in 0..3 {
+            mean[k] += p[k] as f64 / n;
+        }
+    }
+    let mut c = [[0f64; 3]; 3];
+    for p in pts {
+        let d = [
+            p[0] as f64 - mean[0],
+            p[1] as f64 - mean[1],
+            p[2] as f64 - mean[2],
+        ];
+        for i in 0..3 {
+            for j in 0..3 {
+                c[i][j] += d[i] * d[j];
+            }
+        }
+    }
+    let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    for _ in 0..50 {
+        let off = c[0][1].abs() + c[0][2].abs() + c[1][2].abs();
+        if off <= 1e-300 {
+            break;
+        }
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            if c[p][q].abs() <= 1e-300 {
+                continue;
+            }
+            let theta = (c[q][q] - c[p][p]) / (2.0 * c[p][q]);
+            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+            let t = if theta == 0.0 { 1.0 } else { t };
+            let cs = 1.0 / (t * t + 1.0).sqrt();
+            let sn = t * cs;
+            for k in 0..3 {
+                let (a, b) = (c[k][p], c[k][q]);
+                c[k][p] = cs * a - sn * b;
+                c[k][q] = sn * a + cs * b;
+            }
+            for k in 0..3 {
+                let (a, b) = (c[p][k], c[q][k]);
+                c[p][k] = cs * a - sn * b;
+                c[q][k] = sn * a + cs * b;
+            }
+            for row in v.iter_mut() {
+                let (a, b) = (row[p], row[q]);
+                row[p] = cs * a - sn * b;
+                row[q] = sn * a + cs * b;
+            }
+        }
+    }
+    // Columns of v are eigenvectors; order by eigenvalue, descending.
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|&a, &b| c[b][b].total_cmp(&c[a][a]));
+    let col = |j: usize| [v[0][j], v[1][j], v[2][j]];
+    (mean, [col(order[0]), col(order[1])])
+}
+
+/// The density test: returns the interest nodes (ascending) and the threshold τ (mean
+/// length of the unique edges; 0 without edges).
+pub fn interest_nodes(
+    nodes: &[[f32; 3]],
+    edges: &[[u32; 2]],
+    rule: InterestRule,
+) -> (Vec<u32>, f64) {
+    if edges.is_empty() {
+        return (Vec::new(), 0.0);
+    }
+    let len = |e: &[u32; 2]| {
+        let (a, b) = (nodes[e[0] as usize], nodes[e[1] as usize]);
+        (0..3)
+            .map(|k| (a[k] as f64 - b[k] as f64).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let lengths: Vec<f64> = edges.iter().map(len).collect();
+    let tau = lengths.iter().sum::<f64>() / lengths.len() as f64;
+    // Per node: has an edge, has a short edge, has a long edge.
+    let mut any = vec![false; nodes.len()];
+    let mut short = vec![false; nodes.len()];
+    let mut long = vec![false; nodes.len()];
+    for (e, &l) in edges.iter().zip(&lengths) {
+        for &v in e {
+            any[v as usize] = true;
+            if l <= tau {
+                short[v as usize] = true;
+            } else {
+                long[v as usize] = true;
+            }
+        }
+    }
+    let picked = (0..nodes.len())
+        .filter(|&i| match rule {
+            InterestRule::R1 => short[i],
+            InterestRule::R2 => any[i] && !long[i],
+        })
+        .map(|i| i as u32)
+        .collect();
+    (picked, tau)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chl_on_a_line_joins_neighbours_only() {
+        // Nodes at x = 0, 1, 2, 3; samples densely on the segment [0, 3].
+        let nodes = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [3.0, 0.0, 0.0],
+        ];
+        let samples: Vec<[f32; 3]> = (0..=300).map(|i| [i as f32 / 100.0, 0.0, 0.0]).collect();
+        assert_eq!(chl_edges(&nodes, &samples), vec![[0, 1], [1, 2], [2, 3]]);
+    }
+
+    #[test]
+    fn rules_on_a_hand_made_graph() {
+        // Path 0-1-2-3 with lengths 1, 1, 4: tau = 2.
+        let nodes = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [6.0, 0.0, 0.0],
+        ];
+        let edges = [[0, 1], [1, 2], [2, 3]];
+        let (r1, tau) = interest_nodes(&nodes, &edges, InterestRule::R1);
+        assert_eq!(tau, 2.0);
+        assert_eq!(r1, vec![0, 1, 2]);
+        let (r2, _) = interest_nodes(&nodes, &edges, InterestRule::R2);
+        assert_eq!(r2, vec![0, 1]);
+    }
+
+    #[test]
+    fn delaunay_of_a_square_has_five_edges() {
+        let nodes = [
+            [0.0, 0.0, 5.0],
+            [1.0, 0.0, 5.0],
+            [0.0, 2.0, 5.0],
+            [1.1, 2.0, 5.0],
+        ];
+        let e = delaunay2d_edges(&nodes);
+        assert_eq!(e.len(), 5);
+        for side in [[0, 1], [0, 2], [1, 3], [2, 3]] {
+            assert!(e.contains(&side), "{side:?} in {e:?}");
+        }
+    }
+}

@@ -1,0 +1,150 @@
+//! Interest-point detectors: a common interface and the neural gas detector of the paper.
+//!
+//! A [`Detector`] turns a mesh into a [`Detection`]: interest points given as indices of
+//! input vertices (in the input file's vertex order, deduplicated and sorted) with their
+//! positions, plus whatever diagnostic map the detector produces (the trained node map for
+//! the neural gas), the parameters it ran with (as JSON) and the time it took.
+//! Every detector plugs into `densify detect`, `densify ipbench` and the LOD pipeline the
+//! same way; [`by_name`] builds one from its command-line name.
+//!
+//! - [`ng`]: neural gas on a sparse cloud, density test on the tessellated node map
+//!   (Cretu/Payeur), the default detector.
+//! - [`random`]: a seeded uniform choice of vertices, the baseline of the benchmark.
+//! - [`sampling`]: sparse clouds (U1, U2) and dense deterministic surface samples.
+//! - [`graph`]: tessellation of the node map (competitive Hebbian graph, 2D Delaunay) and the
+//!   interest-node rules.
+//! - [`map`]: nearest-vertex mapping of points to the mesh.
+
+pub mod graph;
+pub mod map;
+pub mod ng;
+pub mod random;
+pub mod sampling;
+
+use crate::{Error, Mesh, Result};
+use serde::Serialize;
+
+pub use ng::{NgDetector, NgOptions};
+pub use random::RandomDetector;
+
+/// The result of running a detector on a mesh.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Detection {
+    /// Name of the detector (`"ng"`, `"random"`, ...).
+    pub detector: String,
+    /// The parameters the detector ran with, after defaults and clamping.
+    pub params: serde_json::Value,
+    /// Interest points: positions of [`Detection::vertices`], in the same order.
+    pub points: Vec<[f32; 3]>,
+    /// Interest vertices: indices into the input file's vertices (weld ids, so never a seam
+    /// copy), sorted ascending and without repeats.
+    pub vertices: Vec<u32>,
+    /// The detector's map, for pictures and debugging: the trained neural gas nodes
+    /// (empty for detectors without one).
+    pub nodes: Vec<[f32; 3]>,
+    /// Indices into [`Detection::nodes`] of the nodes that were marked as interesting.
+    pub interest_nodes: Vec<u32>,
+    /// Wall-clock seconds the detection took.
+    pub seconds: f64,
+}
+
+impl Detection {
+    /// Builds `points` from `vertices` (which must already be sorted and unique).
+    pub(crate) fn with_vertices(
+        detector: &str,
+        params: serde_json::Value,
+        mesh: &Mesh,
+        vertices: Vec<u32>,
+    ) -> Detection {
+        let points = vertices
+            .iter()
+            .map(|&v| mesh.positions[v as usize])
+            .collect();
+        Detection {
+            detector: detector.to_string(),
+            params,
+            points,
+            vertices,
+            nodes: Vec::new(),
+            interest_nodes: Vec::new(),
+            seconds: 0.0,
+        }
+    }
+}
+
+/// An interest-point detector.
+pub trait Detector {
+    /// Short name used on the command line and in outputs.
+    fn name(&self) -> &str;
+    /// Runs the detector. Fails with [`Error::Input`] on a mesh it cannot work on.
+    fn detect(&self, mesh: &Mesh) -> Result<Detection>;
+}
+
+/// Names accepted by [`by_name`].
+pub const DETECTORS: &[&str] = &["ng", "random"];
+
+/// A detector from its command-line name with default options and the given seed.
+/// `random` picks `random_count` vertices (the benchmark passes the neural gas count).
+pub fn by_name(name: &str, seed: u64, random_count: usize) -> Result<Box<dyn Detector>> {
+    match name {
+        "ng" => Ok(Box::new(NgDetector::new(NgOptions {
+            seed,
+            ..NgOptions::default()
+        }))),
+        "random" => Ok(Box::new(RandomDetector {
+            count: random_count,
+            seed,
+        })),
+        other => Err(Error::input(format!(
+            "unknown detector {other:?} (known: {})",
+            DETECTORS.join(", ")
+        ))),
+    }
+}
+
+/// The vertices a detector may report: referenced by a face (all vertices for a mesh
+/// without faces), one per weld id, as weld ids, ascending. Fails on non-finite positions.
+pub fn candidate_vertices(mesh: &Mesh) -> Result<Vec<u32>> {
+    let n = mesh.positions.len();
+    if let Some(i) = mesh
+        .positions
+        .iter()
+        .position(|p| !p.iter().all(|c| c.is_finite()))
+    {
+        return Err(Error::input(format!(
+            "vertex {i} has a non-finite coordinate"
+        )));
+    }
+    if !mesh.weld.is_empty() && mesh.weld.len() != n {
+        return Err(Error::input(format!(
+            "weld table has {} entries for {n} vertices",
+            mesh.weld.len()
+        )));
+    }
+    let mut used = vec![false; n];
+    if mesh.faces.is_empty() {
+        for v in 0..n as u32 {
+            let w = mesh.weld_id(v) as usize;
+            if w >= n {
+                return Err(Error::input(format!("weld id {w} out of range")));
+            }
+            used[w] = true;
+        }
+    } else {
+        for (fi, f) in mesh.faces.iter().enumerate() {
+            for &v in f {
+                if v as usize >= n {
+                    return Err(Error::input(format!(
+                        "face {fi} refers to vertex {v}, but the mesh has {n} vertices"
+                    )));
+                }
+                let w = mesh.weld_id(v) as usize;
+                if w >= n {
+                    return Err(Error::input(format!("weld id {w} out of range")));
+                }
+                used[w] = true;
+            }
+        }
+    }
+    Ok((0..n as u32).filter(|&v| used[v as usize]).collect())
+}

@@ -1,0 +1,375 @@
+//! The neural gas interest-point detector.
+//!
+//! References: T. Martinetz, K. Schulten, "A 'neural-gas' network learns topologies"
+//! (ICANN 1991) and Martinetz, Berkovich, Schulten, "'Neural-gas' network for vector
+//! quantization and its application to time-series prediction", IEEE TNN 4(4), 1993 (the
+//! rank-based update and exponential schedules); the SOM Toolbox `neural_gas.m` (schedule
+//! values, t_max = epochs · |O| draws with replacement); A.-M. Cretu, P. Payeur, "3D object
+//! modeling with neural gas based selective densification of surface meshes" (the
+//! detector: sparse cloud → gas → Delaunay → mean-edge threshold → interest points).
+//!
+//! Outline of [`NgDetector::detect`]:
+//!
+//! 1. sparse cloud O: NS input vertices ([`super::sampling`], U1 or U2);
+//! 2. normalise O (centroid, RMS radius) so that the run does not depend on the mesh's
+//!    placement or scale beyond rounding;
+//! 3. [`train`]: N nodes start at N distinct points of O; for t = 0..t_max, draw x ∈ O,
+//!    rank all nodes by squared distance (f32, ties by node index), and move node i by
+//!    ε(t)·exp(−k_i/λ(t))·(x − w_i), with ε(t) = ε_i (ε_f/ε_i)^{t/t_max} and
+//!    λ(t) = λ_i (λ_f/λ_i)^{t/t_max}; positions are accumulated in f64;
+//! 4. tessellate the nodes ([`super::graph`]: CHL graph from dense surface samples, or a
+//!    2D Delaunay), threshold at the mean edge length, pick interest nodes (R1/R2);
+//! 5. map interest nodes to their nearest input vertices ([`super::map`]).
+//!
+//! Exact speed-up (rank truncation): a node of rank ≥ K receives at most a fraction
+//! Σ_{k≥K} e^{−k/λ} / Σ_{k≥0} e^{−k/λ} = e^{−K/λ} of the step's update mass. With
+//! `truncation` = δ > 0, only the K = ⌈λ ln(1/δ)⌉ nearest nodes are ranked (selection, then
+//! a sort of those K) and updated, so each skipped node would have moved by less than
+//! ε·δ·|x − w| in that step. δ = 0 ranks and updates all nodes (the literal rule).
+//!
+//! Everything is single-threaded and seeded (ChaCha8), so a seed gives bit-identical
+//! results on any machine thread count.
+
+use super::graph::{self, InterestRule, Tessellation};
+use super::sampling::{self, below, SparseCloud};
+use super::{candidate_vertices, map, Detection, Detector};
+use crate::{Error, Mesh, Result};
+use rand_chacha::ChaCha8Rng;
+use rand_core::SeedableRng;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Size and schedules of one neural gas run (see the module docs for the rule).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GasParams {
+    /// Number of nodes N.
+    pub nodes: usize,
+    /// Initial step size ε_i.
+    pub eps_i: f64,
+    /// Final step size ε_f.
+    pub eps_f: f64,
+    /// Initial neighbourhood range λ_i.
+    pub lambda_i: f64,
+    /// Final neighbourhood range λ_f.
+    pub lambda_f: f64,
+    /// Number of adaptation steps t_max (inputs drawn with replacement).
+    pub steps: usize,
+    /// Seed of the initialisation and of the input draws.
+    pub seed: u64,
+    /// Rank truncation bound δ (0 = rank and update every node).
+    pub truncation: f64,
+}
+
+/// Salt separating the initialisation stream from the input-draw stream.
+const INIT_SALT: u64 = 0x9e37_79b9_7f4a_7c15;
+
+/// Trains a neural gas on `data` and returns the node positions (f64).
+///
+/// Fails if `data` is empty, `nodes` is 0 or exceeds the number of data points, or a
+/// schedule value is out of range.
+pub fn train(data: &[[f32; 3]], p: &GasParams) -> Result<Vec<[f64; 3]>> {
+    let n = p.nodes;
+    if data.is_empty() {
+        return Err(Error::input("neural gas: no training points"));
+    }
+    if n == 0 || n > data.len() || n > u32::MAX as usize {
+        return Err(Error::input(format!(
+            "neural gas: {n} nodes for {} training points (need 1 ..= points)",
+            data.len()
+        )));
+    }
+    let ok = |v: f64| v.is_finite() && v > 0.0;
+    if !(ok(p.eps_i) && ok(p.eps_f) && p.eps_i <= 1.0 && p.eps_f <= 1.0) {
+        return Err(Error::input(format!(
+            "neural gas: step sizes must lie in (0, 1], got {} and {}",
+            p.eps_i, p.eps_f
+        )));
+    }
+    if !(ok(p.lambda_i) && ok(p.lambda_f)) {
+        return Err(Error::input(format!(
+            "neural gas: neighbourhood ranges must be positive, got {} and {}",
+            p.lambda_i, p.lambda_f
+        )));
+    }
+    if !(p.truncation >= 0.0 && p.truncation < 1.0) {
+        return Err(Error::input(format!(
+            "neural gas: truncation bound must lie in [0, 1), got {}",
+            p.truncation
+        )));
+    }
+    // Initial nodes: N distinct training points.
+    let idx: Vec<u32> = (0..data.len() as u32).collect();
+    let init = sampling::random_subset(&idx, n, p.seed ^ INIT_SALT);
+    let mut w: Vec<[f64; 3]> = init
+        .iter()
+        .map(|&i| data[i as usize].map(|c| c as f64))
+        .collect();
+    let mut xs: Vec<f32> = w.iter().map(|q| q[0] as f32).collect();
+    let mut ys: Vec<f32> = w.iter().map(|q| q[1] as f32).collect();
+    let mut zs: Vec<f32> = w.iter().map(|q| q[2] as f32).collect();
+    let mut keys = vec![0u64; n];
+    let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
+    let ln_eps = (p.eps_f / p.eps_i).ln();
+    let ln_lam = (p.lambda_f / p.lambda_i).ln();
+    let ln_inv_delta = if p.truncation > 0.0 {
+        (1.0 / p.truncation).ln()
+    } else {
+        f64::INFINITY
+    };
+    let steps = p.steps.max(1) as f64;
+    for t in 0..p.steps {
+        let frac = t as f64 / steps;
+        let eps = p.eps_i * (ln_eps * frac).exp();
+        let lam = p.lambda_i * (ln_lam * frac).exp();
+        let x = data[below(&mut rng, data.len())];
+        rank_keys(&xs, &ys, &zs, x, &mut keys);
+        let k = if ln_inv_delta.is_finite() {
+            ((lam * ln_inv_delta).ceil() as usize).clamp(1, n)
+        } else {
+            n
+        };
+        if k < n {
+            keys.select_nth_unstable(k - 1);
+            keys[..k].sort_unstable();
+        } else {
+            keys.sort_unstable();
+        }
+        let q = (-1.0 / lam).exp();
+        let xd = x.map(|c| c as f64);
+        let mut h = eps;
+        for &key in &keys[..k] {
+            let i = (key & 0xffff_ffff) as usize;
+            let wi = &mut w[i];
+            wi[0] += h * (xd[0] - wi[0]);
+            wi[1] += h * (xd[1] - wi[1]);
+            wi[2] += h * (xd[2] - wi[2]);
+            xs[i] = wi[0] as f32;
+            ys[i] = wi[1] as f32;
+            zs[i] = wi[2] as f32;
+            h *= q;
+            if h == 0.0 {
+                break;
+            }
+        }
+    }
+    Ok(w)
+}
+
+/// Sort keys of all nodes for input `x`: the f32 squared distance's bits (monotone for
+/// non-negative floats) above the node index, so sorting ranks by distance, ties by index.
+#[inline]
+fn rank_keys(xs: &[f32], ys: &[f32], zs: &[f32], x: [f32; 3], keys: &mut [u64]) {
+    let n = keys.len();
+    let (xs, ys, zs) = (&xs[..n], &ys[..n], &zs[..n]);
+    for i in 0..n {
+        let dx = xs[i] - x[0];
+        let dy = ys[i] - x[1];
+        let dz = zs[i] - x[2];
+        let d = dx * dx + dy * dy + dz * dz;
+        keys[i] = ((d.to_bits() as u64) << 32) | i as u64;
+    }
+}
+
+/// Options of the neural gas detector. Defaults are the measured choice recorded in
+/// BENCHMARKS.md ("Interest points").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NgOptions {
+    /// Number of nodes ND (default 1500). Lowered to ⌊(NS − 1)/2⌋ when the mesh is too
+    /// small for ND < NS/2.
+    pub nodes: usize,
+    /// Size NS of the sparse cloud (default `None` = 3·ND, capped at the vertex count).
+    pub sparse_points: Option<usize>,
+    /// How the sparse cloud is drawn (default U1, random vertices).
+    pub sparse_cloud: SparseCloud,
+    /// Initial step size ε_i (default 0.5).
+    pub eps_i: f64,
+    /// Final step size ε_f (default 0.005).
+    pub eps_f: f64,
+    /// Initial neighbourhood range λ_i (default `None` = N/2, the SOM Toolbox value).
+    pub lambda_i: Option<f64>,
+    /// Final neighbourhood range λ_f (default 0.01).
+    pub lambda_f: f64,
+    /// Training length in epochs, t_max = epochs · NS (default 20).
+    pub epochs: f64,
+    /// Training length in steps; overrides `epochs` when set.
+    pub steps: Option<usize>,
+    /// Seed of every random choice (default 0).
+    pub seed: u64,
+    /// Rank truncation bound δ (default 1e-12; 0 = exact rule without truncation).
+    pub truncation: f64,
+    /// Graph on the trained nodes (default CHL).
+    pub tessellation: Tessellation,
+    /// Surface samples per node for the CHL graph (default 50).
+    pub samples_per_node: usize,
+    /// Interest-node rule (default R1, the paper's).
+    pub rule: InterestRule,
+}
+
+impl Default for NgOptions {
+    fn default() -> Self {
+        NgOptions {
+            nodes: 1500,
+            sparse_points: None,
+            sparse_cloud: SparseCloud::RandomVertices,
+            eps_i: 0.5,
+            eps_f: 0.005,
+            lambda_i: None,
+            lambda_f: 0.01,
+            epochs: 20.0,
+            steps: None,
+            seed: 0,
+            truncation: 1e-12,
+            tessellation: Tessellation::Chl,
+            samples_per_node: 50,
+            rule: InterestRule::R1,
+        }
+    }
+}
+
+/// The neural gas detector.
+#[derive(Debug, Clone, Default)]
+pub struct NgDetector {
+    /// Its options.
+    pub options: NgOptions,
+}
+
+impl NgDetector {
+    /// A detector with the given options.
+    pub fn new(options: NgOptions) -> NgDetector {
+        NgDetector { options }
+    }
+}
+
+/// Centroid and RMS radius of `pts` (radius 1 for a single point or coincident points).
+fn normaliser(pts: &[[f32; 3]]) -> ([f64; 3], f64) {
+    let n = pts.len().max(1) as f64;
+    let mut c = [0f64; 3];
+    for p in pts {
+        for k in 0..3 {
+            c[k] += p[k] as f64;
+        }
+    }
+    c = c.map(|v| v / n);
+    let mut r2 = 0.0;
+    for p in pts {
+        for k in 0..3 {
+            r2 += (p[k] as f64 - c[k]).powi(2);
+        }
+    }
+    let r = (r2 / n).sqrt();
+    (c, if r > 0.0 { r } else { 1.0 })
+}
+
+impl Detector for NgDetector {
+    fn name(&self) -> &str {
+        "ng"
+    }
+
+    fn detect(&self, mesh: &Mesh) -> Result<Detection> {
+        let start = Instant::now();
+        let o = &self.options;
+        if o.nodes == 0 {
+            return Err(Error::input("neural gas: nodes must be at least 1"));
+        }
+        if !(o.epochs.is_finite() && o.epochs > 0.0) && o.steps.is_none() {
+            return Err(Error::input(format!(
+                "neural gas: epochs must be positive, got {}",
+                o.epochs
+            )));
+        }
+        let cand = candidate_vertices(mesh)?;
+        if cand.len() < 3 {
+            return Err(Error::input(format!(
+                "neural gas needs at least 3 distinct vertices, the mesh has {}",
+                cand.len()
+            )));
+        }
+        let ns = o.sparse_points.unwrap_or(3 * o.nodes).min(cand.len());
+        if ns < 3 {
+            return Err(Error::input(format!(
+                "neural gas: sparse cloud of {ns} points is too small"
+            )));
+        }
+        let nodes = o.nodes.min((ns - 1) / 2).max(1);
+        if nodes < o.nodes {
+            log::info!(
+                "neural gas: {} nodes lowered to {nodes} for a sparse cloud of {ns} points",
+                o.nodes
+            );
+        }
+        let cloud = sampling::sparse_cloud(mesh, &cand, ns, o.sparse_cloud, o.seed)?;
+        let cloud_pos: Vec<[f32; 3]> = cloud.iter().map(|&v| mesh.positions[v as usize]).collect();
+        let (c, r) = normaliser(&cloud_pos);
+        let to_unit = |p: &[f32; 3]| -> [f32; 3] {
+            [
+                ((p[0] as f64 - c[0]) / r) as f32,
+                ((p[1] as f64 - c[1]) / r) as f32,
+                ((p[2] as f64 - c[2]) / r) as f32,
+            ]
+        };
+        let data: Vec<[f32; 3]> = cloud_pos.iter().map(to_unit).collect();
+        let steps = o
+            .steps
+            .unwrap_or_else(|| (o.epochs * ns as f64).round() as usize);
+        let params = GasParams {
+            nodes,
+            eps_i: o.eps_i,
+            eps_f: o.eps_f,
+            lambda_i: o.lambda_i.unwrap_or(nodes as f64 / 2.0),
+            lambda_f: o.lambda_f,
+            steps,
+            seed: o.seed,
+            truncation: o.truncation,
+        };
+        let w = train(&data, &params)?;
+        let unit_nodes: Vec<[f32; 3]> = w.iter().map(|q| q.map(|v| v as f32)).collect();
+        let edges = match o.tessellation {
+            Tessellation::Chl => {
+                let samples: Vec<[f32; 3]> =
+                    sampling::surface_samples(mesh, o.samples_per_node * nodes, &cand)
+                        .iter()
+                        .map(to_unit)
+                        .collect();
+                graph::chl_edges(&unit_nodes, &samples)
+            }
+            Tessellation::Delaunay2d => graph::delaunay2d_edges(&unit_nodes),
+        };
+        let (interest, tau) = graph::interest_nodes(&unit_nodes, &edges, o.rule);
+        let world_nodes: Vec<[f32; 3]> = w
+            .iter()
+            .map(|q| {
+                [
+                    (q[0] * r + c[0]) as f32,
+                    (q[1] * r + c[1]) as f32,
+                    (q[2] * r + c[2]) as f32,
+                ]
+            })
+            .collect();
+        let picked: Vec<[f32; 3]> = interest.iter().map(|&i| world_nodes[i as usize]).collect();
+        let vertices = map::nearest_vertices(mesh, &cand, &picked);
+        let json = serde_json::json!({
+            "nodes": nodes,
+            "sparse_points": ns,
+            "sparse_cloud": o.sparse_cloud,
+            "eps_i": params.eps_i,
+            "eps_f": params.eps_f,
+            "lambda_i": params.lambda_i,
+            "lambda_f": params.lambda_f,
+            "steps": steps,
+            "seed": o.seed,
+            "truncation": o.truncation,
+            "tessellation": o.tessellation,
+            "samples_per_node": o.samples_per_node,
+            "rule": o.rule,
+            "edges": edges.len(),
+            "threshold": tau * r,
+            "interest_nodes": interest.len(),
+        });
+        let mut d = Detection::with_vertices("ng", json, mesh, vertices);
+        d.nodes = world_nodes;
+        d.interest_nodes = interest;
+        d.seconds = start.elapsed().as_secs_f64();
+        Ok(d)
+    }
+}

@@ -11,12 +11,16 @@
 //! - [`capi`]: the C ABI (`include/densify.h`); the only module with `unsafe` code.
 //! - [`metro`]: Metro surface error (sampling, BVH closest points, statistics) between
 //!   a reference mesh and an approximation.
+//! - [`detect`]: interest-point detectors (neural gas, random baseline) behind one trait.
+//! - [`ipbench`]: the human-marked interest point benchmark (FNE, FPE, WME).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 #[allow(unsafe_code)]
 pub mod capi;
+pub mod detect;
 pub mod error;
+pub mod ipbench;
 pub mod mesh;
 pub mod metro;
 

@@ -52,6 +52,20 @@ typedef enum densify_buffer {
 } densify_buffer;
 
 /**
+ * Detector choice of `densify_detect_options.detector`.
+ */
+typedef enum densify_detector {
+    /**
+     * Neural gas (the paper's detector; the default).
+     */
+    DENSIFY_DETECTOR_NEURAL_GAS = 0,
+    /**
+     * A seeded uniform choice of `random_count` vertices (the benchmark baseline).
+     */
+    DENSIFY_DETECTOR_RANDOM = 1,
+} densify_detector;
+
+/**
  * Kind of a validation finding.
  */
 typedef enum densify_finding_kind {
@@ -92,6 +106,20 @@ typedef enum densify_finding_kind {
      */
     DENSIFY_FINDING_WELD_OUT_OF_RANGE = 8,
 } densify_finding_kind;
+
+/**
+ * Interest-node rule (`densify_detect_options.rule`).
+ */
+typedef enum densify_interest_rule {
+    /**
+     * A node with at least one short edge (the paper's rule; default).
+     */
+    DENSIFY_RULE_R1 = 0,
+    /**
+     * A node all of whose edges are short.
+     */
+    DENSIFY_RULE_R2 = 1,
+} densify_interest_rule;
 
 /**
  * What a fallible call returns. Numbers are part of the ABI: they are never reused
@@ -141,6 +169,30 @@ typedef enum densify_status {
 } densify_status;
 
 /**
+ * Graph built on the trained neural gas nodes (`densify_detect_options.tessellation`).
+ */
+typedef enum densify_tessellation {
+    /**
+     * Competitive Hebbian graph from dense surface samples (default).
+     */
+    DENSIFY_TESSELLATION_CHL = 0,
+    /**
+     * 2D Delaunay of the nodes on their best-fit plane (height fields).
+     */
+    DENSIFY_TESSELLATION_DELAUNAY_2D = 1,
+} densify_tessellation;
+
+/**
+ * The interest points found by `densify_detect`.
+ */
+typedef struct densify_detection densify_detection;
+
+/**
+ * A set of faces of one mesh that simplification keeps bit-identical.
+ */
+typedef struct densify_frozen densify_frozen;
+
+/**
  * An indexed triangle mesh owned by the library. Create it with
  * `densify_mesh_new` (or a loader), free it with `densify_mesh_free`.
  *
@@ -154,6 +206,48 @@ typedef struct densify_mesh densify_mesh;
  * The findings of `densify_mesh_validate`, owned by the library.
  */
 typedef struct densify_report densify_report;
+
+/**
+ * Options of `densify_detect`. Start from `densify_detect_options_default()`.
+ */
+typedef struct densify_detect_options {
+    /**
+     * `sizeof(densify_detect_options)`.
+     */
+    size_t size;
+    /**
+     * A `densify_detector` value. Default: `DENSIFY_DETECTOR_NEURAL_GAS`.
+     */
+    uint32_t detector;
+    /**
+     * A `densify_tessellation` value (neural gas). Default: CHL.
+     */
+    uint32_t tessellation;
+    /**
+     * A `densify_interest_rule` value (neural gas). Default: R1.
+     */
+    uint32_t rule;
+    /**
+     * Seed of every random choice. Default: 0. Equal seeds give equal results.
+     */
+    uint64_t seed;
+    /**
+     * Neural gas nodes ND (lowered automatically for small meshes). Default: 1500.
+     */
+    size_t nodes;
+    /**
+     * Sparse cloud size NS; 0 (the default) means 3 * ND, capped at the vertex count.
+     */
+    size_t sparse_points;
+    /**
+     * Training length in epochs (t_max = epochs * NS). Default: 20.
+     */
+    double epochs;
+    /**
+     * Vertices the random detector picks. Default: 100.
+     */
+    size_t random_count;
+} densify_detect_options;
 
 /**
  * Describes caller-owned vertex and index buffers for `densify_mesh_new`. Start from
@@ -319,6 +413,107 @@ typedef struct densify_finding {
 } densify_finding;
 
 /**
+ * Options of `densify_metro`. Start from `densify_metro_options_default()`.
+ */
+typedef struct densify_metro_options {
+    /**
+     * `sizeof(densify_metro_options)`.
+     */
+    size_t size;
+    /**
+     * Samples per direction; 0 (the default) means 10 x the larger face count, as
+     * Metro.
+     */
+    uint64_t samples;
+    /**
+     * Sample every vertex. Default: true.
+     */
+    bool vertex_samples;
+    /**
+     * Sample along every edge. Default: true.
+     */
+    bool edge_samples;
+    /**
+     * Sample a lattice on every face. Default: true.
+     */
+    bool face_samples;
+    /**
+     * Optional region: `region_center_count` centres (3 floats each) and a radius in
+     * mesh units; the errors of samples within the radius of a centre are reported
+     * separately. Default: NULL, 0 (no region).
+     */
+    const float *region_centers;
+    /**
+     * Number of region centres.
+     */
+    size_t region_center_count;
+    /**
+     * Region radius (>= 0).
+     */
+    double region_radius;
+} densify_metro_options;
+
+/**
+ * The errors of `densify_metro`, in mesh units (divide by `bbox_diagonal` for
+ * values relative to the reference's size). Set `size` before the call.
+ */
+typedef struct densify_metro_result {
+    /**
+     * `sizeof(densify_metro_result)`, set by the caller.
+     */
+    size_t size;
+    /**
+     * Symmetric Hausdorff distance: the larger of the two maxima.
+     */
+    double hausdorff;
+    /**
+     * Reference -> approximation: largest distance of a reference sample.
+     */
+    double forward_max;
+    /**
+     * Reference -> approximation: mean distance.
+     */
+    double forward_mean;
+    /**
+     * Reference -> approximation: root mean square distance.
+     */
+    double forward_rms;
+    /**
+     * Approximation -> reference: largest distance.
+     */
+    double backward_max;
+    /**
+     * Approximation -> reference: mean distance.
+     */
+    double backward_mean;
+    /**
+     * Approximation -> reference: root mean square distance.
+     */
+    double backward_rms;
+    /**
+     * Bounding-box diagonal of the reference.
+     */
+    double bbox_diagonal;
+    /**
+     * Samples taken on the reference.
+     */
+    uint64_t forward_samples;
+    /**
+     * Samples taken on the approximation.
+     */
+    uint64_t backward_samples;
+    /**
+     * Hausdorff distance of the samples inside the region; NaN without a region or
+     * without samples inside it.
+     */
+    double region_hausdorff;
+    /**
+     * Samples inside the region, both directions together.
+     */
+    uint64_t region_samples;
+} densify_metro_result;
+
+/**
  * Progress callback of long calls. `fraction` rises from 0 to 1; return `true` to
  * continue and `false` to cancel, which makes the call return
  * `DENSIFY_ERROR_CANCELLED` (outputs untouched). Called on the calling thread. It
@@ -335,6 +530,112 @@ extern "C" {
  * with the header's `DENSIFY_VERSION_*` macros to detect a header/library mismatch.
  */
 const char *densify_version(void);
+
+/**
+ * A `densify_detect_options` with every field at its default and `size` set.
+ */
+struct densify_detect_options densify_detect_options_default(void);
+
+/**
+ * Finds interest points on `mesh`. `options` may be NULL for the defaults. `*out`
+ * receives a detection to free with `densify_detection_free`.
+ *
+ * # Safety
+ * `mesh` must be NULL or a live mesh; `options` NULL or pointing to at least
+ * `options->size` readable bytes; `out` NULL or writable.
+ */
+enum densify_status densify_detect(const struct densify_mesh *mesh, const struct densify_detect_options *options, struct densify_detection **out);
+
+/**
+ * Borrows the interest vertices: `*count` indices into the mesh's vertices (file
+ * order, never a seam copy), ascending, valid until the detection is freed.
+ *
+ * # Safety
+ * `detection` must be NULL or live; `vertices` and `count` NULL or writable.
+ */
+enum densify_status densify_detection_vertices(const struct densify_detection *detection, const uint32_t **vertices, size_t *count);
+
+/**
+ * Borrows the interest points' positions: `*count` points of 3 floats, in the order
+ * of `densify_detection_vertices`, valid until the detection is freed.
+ *
+ * # Safety
+ * `detection` must be NULL or live; `points` and `count` NULL or writable.
+ */
+enum densify_status densify_detection_points(const struct densify_detection *detection, const float **points, size_t *count);
+
+/**
+ * Number of interest points; 0 for NULL.
+ *
+ * # Safety
+ * `detection` must be NULL or live.
+ */
+size_t densify_detection_count(const struct densify_detection *detection);
+
+/**
+ * Frees a detection. NULL is a no-op.
+ *
+ * # Safety
+ * `detection` must be NULL or a detection not freed before.
+ */
+void densify_detection_free(struct densify_detection *detection);
+
+/**
+ * The paper's n-ring face set around seed vertices: every face with a vertex within
+ * `rings - 1` edges of a seed (`rings` = 1: the faces touching the seeds; 0: none).
+ *
+ * Fails with `DENSIFY_ERROR_INVALID_ARGUMENT` for a vertex index out of range.
+ * `vertices` may be NULL when `count` is 0.
+ *
+ * # Safety
+ * `mesh` must be NULL or live; `vertices` NULL or pointing to `count` readable
+ * u32s; `out` NULL or writable.
+ */
+enum densify_status densify_frozen_from_vertices(const struct densify_mesh *mesh, const uint32_t *vertices, size_t count, uint32_t rings, struct densify_frozen **out);
+
+/**
+ * The n-ring face set around the interest points of a detection made on the same
+ * mesh (see `densify_frozen_from_vertices`).
+ *
+ * # Safety
+ * `mesh` and `detection` must be NULL or live; `out` NULL or writable.
+ */
+enum densify_status densify_frozen_from_detection(const struct densify_mesh *mesh, const struct densify_detection *detection, uint32_t rings, struct densify_frozen **out);
+
+/**
+ * A frozen set given face by face. Fails with `DENSIFY_ERROR_INVALID_ARGUMENT` for a
+ * face index out of range. Repeats are allowed.
+ *
+ * # Safety
+ * `mesh` must be NULL or live; `faces` NULL or pointing to `count` readable u32s;
+ * `out` NULL or writable.
+ */
+enum densify_status densify_frozen_from_faces(const struct densify_mesh *mesh, const uint32_t *faces, size_t count, struct densify_frozen **out);
+
+/**
+ * Borrows the frozen faces: `*count` face indices, ascending, valid until the set is
+ * freed.
+ *
+ * # Safety
+ * `frozen` must be NULL or live; `faces` and `count` NULL or writable.
+ */
+enum densify_status densify_frozen_faces(const struct densify_frozen *frozen, const uint32_t **faces, size_t *count);
+
+/**
+ * Number of frozen faces; 0 for NULL.
+ *
+ * # Safety
+ * `frozen` must be NULL or live.
+ */
+size_t densify_frozen_count(const struct densify_frozen *frozen);
+
+/**
+ * Frees a frozen set. NULL is a no-op.
+ *
+ * # Safety
+ * `frozen` must be NULL or a set not freed before.
+ */
+void densify_frozen_free(struct densify_frozen *frozen);
 
 /**
  * A `densify_mesh_desc` with every field at its default and `size` set.
@@ -466,6 +767,23 @@ const char *densify_report_message(const struct densify_report *report, size_t i
  * `report` must be NULL or a report handle not freed before.
  */
 void densify_report_free(struct densify_report *report);
+
+/**
+ * A `densify_metro_options` with every field at its default and `size` set.
+ */
+struct densify_metro_options densify_metro_options_default(void);
+
+/**
+ * Measures the Metro error of `approximation` against `reference` (samples on both,
+ * exact closest-point distances to the other). `options` may be NULL for Metro's
+ * defaults. Only the first `result->size` bytes of `*result` are written.
+ *
+ * # Safety
+ * `reference` and `approximation` must be NULL or live meshes; `options` NULL or
+ * readable for `options->size` bytes (its region buffer for its count); `result`
+ * NULL or writable for `result->size` bytes.
+ */
+enum densify_status densify_metro(const struct densify_mesh *reference, const struct densify_mesh *approximation, const struct densify_metro_options *options, struct densify_metro_result *result);
 
 /**
  * The message of the last failed call on the calling thread, or an empty string if

@@ -25,11 +25,15 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 #![deny(clippy::undocumented_unsafe_blocks)]
 
+pub mod detect;
 mod ffi;
 pub mod mesh;
+pub mod metro;
 pub mod status;
 
+pub use detect::*;
 pub use mesh::*;
+pub use metro::*;
 pub use status::*;
 
 use std::ffi::{c_char, c_void};

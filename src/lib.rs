@@ -13,6 +13,7 @@
 //!   a reference mesh and an approximation.
 //! - [`detect`]: interest-point detectors (neural gas, random baseline) behind one trait.
 //! - [`ipbench`]: the human-marked interest point benchmark (FNE, FPE, WME).
+//! - [`sample`]: the embedded sample mesh (the Stanford Bunny).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -23,6 +24,7 @@ pub mod error;
 pub mod ipbench;
 pub mod mesh;
 pub mod metro;
+pub mod sample;
 
 pub use error::{Error, Result};
 pub use mesh::Mesh;

@@ -14,6 +14,7 @@
 //! - [`detect`]: interest-point detectors (neural gas, random baseline) behind one trait.
 //! - [`ipbench`]: the human-marked interest point benchmark (FNE, FPE, WME).
 //! - [`sample`]: the embedded sample mesh (the Stanford Bunny).
+//! - [`simplify`]: quadric edge collapse to a face budget with a frozen face set.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -25,6 +26,7 @@ pub mod ipbench;
 pub mod mesh;
 pub mod metro;
 pub mod sample;
+pub mod simplify;
 
 pub use error::{Error, Result};
 pub use mesh::Mesh;

@@ -34,6 +34,11 @@
 #define DENSIFY_VERSION_PATCH 0
 
 /**
+ * Faces of worse quality than this are created only if they were already that bad.
+ */
+#define MIN_QUALITY 0.02
+
+/**
  * Which vertex buffer `densify_mesh_buffer` returns.
  */
 typedef enum densify_buffer {
@@ -122,6 +127,24 @@ typedef enum densify_interest_rule {
 } densify_interest_rule;
 
 /**
+ * Which `densify_simplified_origin` table to borrow.
+ */
+typedef enum densify_origin {
+    /**
+     * For every output vertex, the input vertex it is.
+     */
+    DENSIFY_ORIGIN_VERTICES = 0,
+    /**
+     * For every output face, the input face it descends from.
+     */
+    DENSIFY_ORIGIN_FACES = 1,
+    /**
+     * The output faces that are frozen, ascending.
+     */
+    DENSIFY_ORIGIN_FROZEN_FACES = 2,
+} densify_origin;
+
+/**
  * What a fallible call returns. Numbers are part of the ABI: they are never reused
  * or renumbered, new codes get new numbers.
  */
@@ -206,6 +229,11 @@ typedef struct densify_mesh densify_mesh;
  * The findings of `densify_mesh_validate`, owned by the library.
  */
 typedef struct densify_report densify_report;
+
+/**
+ * The result of `densify_simplify`: the simplified mesh and where it came from.
+ */
+typedef struct densify_simplified densify_simplified;
 
 /**
  * Options of `densify_detect`. Start from `densify_detect_options_default()`.
@@ -521,6 +549,92 @@ typedef struct densify_metro_result {
  */
 typedef bool (*densify_progress_fn)(void *user_data, double fraction);
 
+/**
+ * Options of `densify_simplify`. Start from `densify_simplify_options_default()`.
+ */
+typedef struct densify_simplify_options {
+    /**
+     * `sizeof(densify_simplify_options)`.
+     */
+    size_t size;
+    /**
+     * Face budget, frozen faces included. 0 (the default) means `target_ratio` of
+     * the input's faces. The result has between `target_faces - 2` and
+     * `target_faces` faces when that is reachable.
+     */
+    size_t target_faces;
+    /**
+     * Budget as a fraction of the input faces when `target_faces` is 0. Default: 0.1.
+     */
+    double target_ratio;
+    /**
+     * Stop before any collapse whose quadric cost exceeds this (model units^4);
+     * 0 (the default) means no bound.
+     */
+    double max_error;
+    /**
+     * Only collapse edges with both ends free (the paper's rule) instead of also
+     * collapsing free vertices onto the frozen border. Default: false.
+     */
+    bool strict_freeze;
+    /**
+     * Weight of boundary and seam constraint planes. Default: 1000 (QSlim).
+     */
+    double boundary_weight;
+    /**
+     * Smallest allowed cosine between a face normal before and after a collapse.
+     * Default: 0.
+     */
+    double min_normal_cos;
+    /**
+     * Progress callback (may cancel), or NULL (the default).
+     */
+    densify_progress_fn progress;
+    /**
+     * Passed to `progress`. Default: NULL.
+     */
+    void *progress_user_data;
+} densify_simplify_options;
+
+/**
+ * Counts of a simplification, filled by `densify_simplified_stats`. Set `size`.
+ */
+typedef struct densify_simplify_stats {
+    /**
+     * `sizeof(densify_simplify_stats)`, set by the caller.
+     */
+    size_t size;
+    /**
+     * Faces of the input.
+     */
+    size_t faces_in;
+    /**
+     * Faces of the output.
+     */
+    size_t faces_out;
+    /**
+     * The budget asked for.
+     */
+    size_t target_faces;
+    /**
+     * Frozen faces in the output (all of the input's, unchanged).
+     */
+    size_t frozen_faces;
+    /**
+     * Edge collapses performed.
+     */
+    size_t collapses;
+    /**
+     * Largest quadric cost of a collapse performed.
+     */
+    double max_collapse_cost;
+    /**
+     * Whether `faces_out <= target_faces`; if not, `densify_simplified_reason` says
+     * why.
+     */
+    bool target_reached;
+} densify_simplify_stats;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -769,6 +883,29 @@ const char *densify_report_message(const struct densify_report *report, size_t i
 void densify_report_free(struct densify_report *report);
 
 /**
+ * Reads a mesh file: OBJ, glTF/GLB, PLY, OFF or STL, chosen by content and
+ * extension. Vertex `i` below the file's vertex count is the file's `i`-th vertex;
+ * seam copies follow. `*out` is written only on success.
+ *
+ * Fails with `DENSIFY_ERROR_IO` (cannot read), `DENSIFY_ERROR_PARSE` (malformed;
+ * the message names the line) or `DENSIFY_ERROR_INVALID_MESH` (no faces, indices
+ * out of range, NaN).
+ *
+ * # Safety
+ * `path` must be NULL or a NUL-terminated string; `out` NULL or writable.
+ */
+enum densify_status densify_mesh_load(const char *path, struct densify_mesh **out);
+
+/**
+ * Writes a mesh in the format its extension names (.obj, .gltf, .glb, .ply, .off),
+ * atomically: an existing file is replaced only by a complete new one.
+ *
+ * # Safety
+ * `mesh` must be NULL or live; `path` NULL or a NUL-terminated string.
+ */
+enum densify_status densify_mesh_save(const struct densify_mesh *mesh, const char *path);
+
+/**
  * A `densify_metro_options` with every field at its default and `size` set.
  */
 struct densify_metro_options densify_metro_options_default(void);
@@ -784,6 +921,73 @@ struct densify_metro_options densify_metro_options_default(void);
  * NULL or writable for `result->size` bytes.
  */
 enum densify_status densify_metro(const struct densify_mesh *reference, const struct densify_mesh *approximation, const struct densify_metro_options *options, struct densify_metro_result *result);
+
+/**
+ * A `densify_simplify_options` with every field at its default and `size` set.
+ */
+struct densify_simplify_options densify_simplify_options_default(void);
+
+/**
+ * Simplifies `mesh` to the options' face budget by quadric edge collapse, keeping
+ * the faces of `frozen` (NULL: none) bit-identical: same vertices, positions,
+ * attributes and orientation. `options` may be NULL for the defaults (10 %).
+ *
+ * Not reaching the budget (everything left is frozen or locked) is not a failure:
+ * check `target_reached` in `densify_simplified_stats`. Returns
+ * `DENSIFY_ERROR_CANCELLED` if the progress callback returns false, and
+ * `DENSIFY_ERROR_INVALID_ARGUMENT` if `frozen` was made for a mesh with another face
+ * count.
+ *
+ * # Safety
+ * `mesh` must be NULL or live; `frozen` NULL or live; `options` NULL or readable for
+ * `options->size` bytes, with a progress callback (if any) callable with its user
+ * data during the call; `out` NULL or writable.
+ */
+enum densify_status densify_simplify(const struct densify_mesh *mesh, const struct densify_frozen *frozen, const struct densify_simplify_options *options, struct densify_simplified **out);
+
+/**
+ * The simplified mesh, owned by the result (valid until the result is freed; use
+ * `densify_mesh_clone` to keep it longer). NULL for NULL.
+ *
+ * # Safety
+ * `result` must be NULL or live.
+ */
+const struct densify_mesh *densify_simplified_mesh(const struct densify_simplified *result);
+
+/**
+ * Fills `*stats` (first `stats->size` bytes).
+ *
+ * # Safety
+ * `result` must be NULL or live; `stats` NULL or writable for `stats->size` bytes.
+ */
+enum densify_status densify_simplified_stats(const struct densify_simplified *result, struct densify_simplify_stats *stats);
+
+/**
+ * Why the budget was not reached, or NULL when it was (or `result` is NULL). Owned
+ * by the result.
+ *
+ * # Safety
+ * `result` must be NULL or live.
+ */
+const char *densify_simplified_reason(const struct densify_simplified *result);
+
+/**
+ * Borrows a table of the result (see `densify_origin`): `*data` receives `*count`
+ * indices valid until the result is freed. Any other `which` gives
+ * `DENSIFY_ERROR_INVALID_ARGUMENT`.
+ *
+ * # Safety
+ * `result` must be NULL or live; `data` and `count` NULL or writable.
+ */
+enum densify_status densify_simplified_origin(const struct densify_simplified *result, uint32_t which, const uint32_t **data, size_t *count);
+
+/**
+ * Frees a simplification result (and the mesh it owns). NULL is a no-op.
+ *
+ * # Safety
+ * `result` must be NULL or a result not freed before.
+ */
+void densify_simplified_free(struct densify_simplified *result);
 
 /**
  * The message of the last failed call on the calling thread, or an empty string if

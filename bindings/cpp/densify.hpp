@@ -96,6 +96,16 @@ public:
     /// Takes ownership of a C handle (non-NULL).
     explicit mesh(densify_mesh *owned) noexcept : h_(owned) {}
 
+    /// Reads a mesh file (OBJ, glTF/GLB, PLY, OFF, STL).
+    static mesh load(const std::string &path) {
+        densify_mesh *m = nullptr;
+        check(densify_mesh_load(path.c_str(), &m));
+        return mesh(m);
+    }
+
+    /// Writes the mesh in the format its extension names, atomically.
+    void save(const std::string &path) const { check(densify_mesh_save(h_.get(), path.c_str())); }
+
     /// A deep copy.
     mesh clone() const {
         densify_mesh *m = nullptr;
@@ -170,6 +180,136 @@ private:
         return s;
     }
 };
+
+/// Interest points found by densify::detect.
+class detection {
+public:
+    explicit detection(densify_detection *owned) noexcept : h_(owned) {}
+    /// Interest vertices (indices into the mesh's file vertices), ascending.
+    span<std::uint32_t> vertices() const {
+        span<std::uint32_t> s;
+        check(densify_detection_vertices(h_.get(), &s.data, &s.size));
+        return s;
+    }
+    /// Their positions, 3 floats each.
+    span<float> points() const {
+        span<float> s;
+        check(densify_detection_points(h_.get(), &s.data, &s.size));
+        s.size *= 3;
+        return s;
+    }
+    std::size_t size() const noexcept { return densify_detection_count(h_.get()); }
+    const densify_detection *get() const noexcept { return h_.get(); }
+
+private:
+    detail::handle<densify_detection, densify_detection_free> h_;
+};
+
+/// Runs a detector (defaults: the neural gas).
+inline detection detect(const mesh &m, const densify_detect_options &options = densify_detect_options_default()) {
+    densify_detection *d = nullptr;
+    check(densify_detect(m.get(), &options, &d));
+    return detection(d);
+}
+
+/// Faces of one mesh that simplification keeps bit-identical.
+class frozen {
+public:
+    explicit frozen(densify_frozen *owned) noexcept : h_(owned) {}
+    /// The n-ring faces around seed vertices.
+    static frozen around_vertices(const mesh &m, const std::vector<std::uint32_t> &vertices, unsigned rings) {
+        densify_frozen *f = nullptr;
+        check(densify_frozen_from_vertices(m.get(), vertices.data(), vertices.size(), rings, &f));
+        return frozen(f);
+    }
+    /// The n-ring faces around a detection's interest points.
+    static frozen around(const mesh &m, const detection &d, unsigned rings) {
+        densify_frozen *f = nullptr;
+        check(densify_frozen_from_detection(m.get(), d.get(), rings, &f));
+        return frozen(f);
+    }
+    /// Explicit faces.
+    static frozen faces(const mesh &m, const std::vector<std::uint32_t> &faces) {
+        densify_frozen *f = nullptr;
+        check(densify_frozen_from_faces(m.get(), faces.data(), faces.size(), &f));
+        return frozen(f);
+    }
+    /// The frozen faces, ascending.
+    span<std::uint32_t> face_indices() const {
+        span<std::uint32_t> s;
+        check(densify_frozen_faces(h_.get(), &s.data, &s.size));
+        return s;
+    }
+    std::size_t size() const noexcept { return densify_frozen_count(h_.get()); }
+    const densify_frozen *get() const noexcept { return h_.get(); }
+
+private:
+    detail::handle<densify_frozen, densify_frozen_free> h_;
+};
+
+/// The result of densify::simplify. The mesh it holds lives as long as it does.
+class simplified {
+public:
+    explicit simplified(densify_simplified *owned) noexcept : h_(owned) {}
+    /// A copy of the simplified mesh, owned by the caller.
+    densify::mesh mesh() const {
+        densify_mesh *m = nullptr;
+        check(densify_mesh_clone(densify_simplified_mesh(h_.get()), &m));
+        return densify::mesh(m);
+    }
+    /// The simplified mesh, owned by this result.
+    const densify_mesh *mesh_handle() const noexcept { return densify_simplified_mesh(h_.get()); }
+    densify_simplify_stats stats() const {
+        densify_simplify_stats s{};
+        s.size = sizeof s;
+        check(densify_simplified_stats(h_.get(), &s));
+        return s;
+    }
+    /// Why the budget was not reached; empty when it was.
+    std::string reason() const {
+        const char *r = densify_simplified_reason(h_.get());
+        return r ? r : "";
+    }
+    /// Output vertex -> input vertex, output face -> input face, or the frozen output faces.
+    span<std::uint32_t> origin(densify_origin which) const {
+        span<std::uint32_t> s;
+        check(densify_simplified_origin(h_.get(), static_cast<std::uint32_t>(which), &s.data, &s.size));
+        return s;
+    }
+
+private:
+    detail::handle<densify_simplified, densify_simplified_free> h_;
+};
+
+/// Simplifies to the options' budget keeping `keep` (may be null) bit-identical.
+inline simplified simplify(const mesh &m, const frozen *keep,
+                           const densify_simplify_options &options = densify_simplify_options_default()) {
+    densify_simplified *s = nullptr;
+    check(densify_simplify(m.get(), keep ? keep->get() : nullptr, &options, &s));
+    return simplified(s);
+}
+
+/// Simplifies to `target_faces` faces keeping `keep` (may be null).
+inline simplified simplify(const mesh &m, const frozen *keep, std::size_t target_faces) {
+    densify_simplify_options o = densify_simplify_options_default();
+    o.target_faces = target_faces;
+    return simplify(m, keep, o);
+}
+
+/// Metro error of `approximation` against `reference` (C handles, e.g. a result's mesh).
+inline densify_metro_result metro(const densify_mesh *reference, const densify_mesh *approximation,
+                                  const densify_metro_options &options = densify_metro_options_default()) {
+    densify_metro_result r{};
+    r.size = sizeof r;
+    check(densify_metro(reference, approximation, &options, &r));
+    return r;
+}
+
+/// Metro error of two meshes.
+inline densify_metro_result metro(const mesh &reference, const mesh &approximation,
+                                  const densify_metro_options &options = densify_metro_options_default()) {
+    return metro(reference.get(), approximation.get(), options);
+}
 
 /// The library's version string.
 inline std::string version() { return densify_version(); }

@@ -253,6 +253,8 @@ pub unsafe extern "C" fn densify_detection_free(detection: *mut densify_detectio
 pub struct densify_frozen {
     /// The frozen faces, ascending.
     pub(crate) faces: Vec<u32>,
+    /// Faces of the mesh the set was made for.
+    pub(crate) mesh_faces: usize,
 }
 
 impl densify_frozen {
@@ -260,7 +262,10 @@ impl densify_frozen {
         let faces = (0..flags.len() as u32)
             .filter(|&f| flags[f as usize])
             .collect();
-        densify_frozen { faces }
+        densify_frozen {
+            faces,
+            mesh_faces: flags.len(),
+        }
     }
 }
 
@@ -418,4 +423,22 @@ pub unsafe extern "C" fn densify_frozen_free(frozen: *mut densify_frozen) {
         // SAFETY: NULL or a live handle made by `into_handle`.
         unsafe { ffi::free_handle(frozen) }
     })
+}
+
+impl densify_frozen {
+    /// One flag per face of a mesh with `faces` faces; fails if the set was made for a
+    /// mesh with another face count.
+    pub(crate) fn flags_for(&self, faces: usize) -> super::status::FfiResult<Vec<bool>> {
+        if self.mesh_faces != faces {
+            return Err(Failure::arg(format!(
+                "the frozen set was made for a mesh with {} faces, this one has {faces}",
+                self.mesh_faces
+            )));
+        }
+        let mut flags = vec![false; faces];
+        for &f in &self.faces {
+            flags[f as usize] = true;
+        }
+        Ok(flags)
+    }
 }

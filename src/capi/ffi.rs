@@ -203,7 +203,6 @@ pub(crate) unsafe fn read_u32s(data: *const u32, count: usize, name: &str) -> Ff
 ///
 /// # Safety
 /// `p` must be NULL or point to a NUL-terminated string.
-#[allow(dead_code)] // used by the file functions
 pub(crate) unsafe fn path(p: *const c_char, name: &str) -> FfiResult<PathBuf> {
     if p.is_null() {
         return Err(Failure::null(name));

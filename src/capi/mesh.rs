@@ -579,3 +579,51 @@ pub unsafe extern "C" fn densify_report_free(report: *mut densify_report) {
         unsafe { ffi::free_handle(report) }
     })
 }
+
+/// Reads a mesh file: OBJ, glTF/GLB, PLY, OFF or STL, chosen by content and
+/// extension. Vertex `i` below the file's vertex count is the file's `i`-th vertex;
+/// seam copies follow. `*out` is written only on success.
+///
+/// Fails with `DENSIFY_ERROR_IO` (cannot read), `DENSIFY_ERROR_PARSE` (malformed;
+/// the message names the line) or `DENSIFY_ERROR_INVALID_MESH` (no faces, indices
+/// out of range, NaN).
+///
+/// # Safety
+/// `path` must be NULL or a NUL-terminated string; `out` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn densify_mesh_load(
+    path: *const c_char,
+    out: *mut *mut densify_mesh,
+) -> densify_status {
+    guard("densify_mesh_load", || {
+        // SAFETY: NULL or NUL-terminated per the contract.
+        let p = unsafe { ffi::path(path, "path") }?;
+        ffi::check_out(out, "out")?;
+        let mesh = crate::mesh::io::read(&p)?;
+        check_usable(&mesh)
+            .map_err(|f| Failure::new(f.status, format!("{}: {}", p.display(), f.message)))?;
+        // SAFETY: checked non-NULL, writable per the contract.
+        unsafe { ffi::write_out(out, ffi::into_handle(densify_mesh::new(mesh))) };
+        Ok(())
+    })
+}
+
+/// Writes a mesh in the format its extension names (.obj, .gltf, .glb, .ply, .off),
+/// atomically: an existing file is replaced only by a complete new one.
+///
+/// # Safety
+/// `mesh` must be NULL or live; `path` NULL or a NUL-terminated string.
+#[no_mangle]
+pub unsafe extern "C" fn densify_mesh_save(
+    mesh: *const densify_mesh,
+    path: *const c_char,
+) -> densify_status {
+    guard("densify_mesh_save", || {
+        // SAFETY: NULL or live per the contract.
+        let m = &unsafe { ffi::borrow(mesh, "mesh") }?.mesh;
+        // SAFETY: NULL or NUL-terminated per the contract.
+        let p = unsafe { ffi::path(path, "path") }?;
+        crate::mesh::io::write(&p, m)?;
+        Ok(())
+    })
+}

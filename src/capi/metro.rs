@@ -97,8 +97,17 @@ unsafe impl Versioned for densify_metro_result {
     }
 }
 
-pub(crate) fn to_c(r: &MetroReport) -> densify_metro_result {
-    let region = r.region.as_ref();
+/// The C view of a report. `with_region` says whether a region was asked for; the
+/// region part is not inspected otherwise.
+pub(crate) fn to_c(r: &MetroReport, with_region: bool) -> densify_metro_result {
+    let region = if with_region { r.region.as_ref() } else { None };
+    let (region_hausdorff, region_samples) = match region {
+        Some(g) => (
+            g.hausdorff.unwrap_or(f64::NAN),
+            g.samples.forward + g.samples.backward,
+        ),
+        None => (f64::NAN, 0),
+    };
     densify_metro_result {
         size: 0,
         hausdorff: r.hausdorff,
@@ -111,8 +120,8 @@ pub(crate) fn to_c(r: &MetroReport) -> densify_metro_result {
         bbox_diagonal: r.bbox_diagonal,
         forward_samples: r.samples.forward,
         backward_samples: r.samples.backward,
-        region_hausdorff: region.and_then(|g| g.hausdorff).unwrap_or(f64::NAN),
-        region_samples: region.map_or(0, |g| g.samples.forward + g.samples.backward),
+        region_hausdorff,
+        region_samples,
     }
 }
 
@@ -139,7 +148,8 @@ pub unsafe extern "C" fn densify_metro(
         ffi::check_out(result, "result")?;
         // SAFETY: NULL or readable per the contract.
         let o = unsafe { ffi::read_versioned(options, "options") }?;
-        let region = if o.region_center_count > 0 {
+        let with_region = o.region_center_count > 0;
+        let region = if with_region {
             if !(o.region_radius.is_finite() && o.region_radius >= 0.0) {
                 return Err(Failure::arg(format!(
                     "`region_radius` is {}; it must be finite and >= 0",
@@ -169,6 +179,6 @@ pub unsafe extern "C" fn densify_metro(
         };
         let report = metro(a, b, &opts)?;
         // SAFETY: checked non-NULL; writable for `result->size` bytes.
-        unsafe { ffi::write_versioned(result, &to_c(&report), "result") }
+        unsafe { ffi::write_versioned(result, &to_c(&report, with_region), "result") }
     })
 }

@@ -29,11 +29,13 @@ pub mod detect;
 mod ffi;
 pub mod mesh;
 pub mod metro;
+pub mod simplify;
 pub mod status;
 
 pub use detect::*;
 pub use mesh::*;
 pub use metro::*;
+pub use simplify::*;
 pub use status::*;
 
 use std::ffi::{c_char, c_void};
@@ -71,13 +73,11 @@ pub(crate) struct Progress {
 impl Progress {
     /// # Safety
     /// `f`, if set, must be safe to call with `user` for the duration of the call.
-    #[allow(dead_code)]
     pub(crate) unsafe fn new(f: densify_progress_fn, user: *mut c_void) -> Progress {
         Progress { f, user }
     }
 
     /// Reports progress; `false` means the caller asked to cancel.
-    #[allow(dead_code)]
     pub(crate) fn report(&self, fraction: f64) -> bool {
         match self.f {
             None => true,

@@ -316,12 +316,317 @@ static void test_threads(void) {
     }
 }
 
-int main(void) {
+
+/* An n x n vertex grid in the plane z = 0 (2 (n-1)^2 faces), with a bump in z when
+ * `bump` is set. Caller frees both arrays. */
+static densify_mesh *grid(int n, int bump) {
+    float *pos = malloc(sizeof(float) * 3 * (size_t)(n * n));
+    uint32_t *idx = malloc(sizeof(uint32_t) * 6 * (size_t)((n - 1) * (n - 1)));
+    size_t k = 0;
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++) {
+            float x = (float)i / (float)(n - 1), y = (float)j / (float)(n - 1);
+            pos[3 * (i * n + j)] = x;
+            pos[3 * (i * n + j) + 1] = y;
+            pos[3 * (i * n + j) + 2] = bump ? 0.2f * sinf(6 * x) * cosf(5 * y) : 0.0f;
+        }
+    for (int i = 0; i + 1 < n; i++)
+        for (int j = 0; j + 1 < n; j++) {
+            uint32_t a = (uint32_t)(i * n + j), b = a + (uint32_t)n, c = b + 1, d = a + 1;
+            idx[k++] = a, idx[k++] = b, idx[k++] = c;
+            idx[k++] = a, idx[k++] = c, idx[k++] = d;
+        }
+    densify_mesh_desc desc = densify_mesh_desc_default();
+    desc.positions = pos;
+    desc.vertex_count = (size_t)(n * n);
+    desc.indices = idx;
+    desc.index_count = k;
+    densify_mesh *m = NULL;
+    densify_status st = densify_mesh_new(&desc, &m);
+    free(pos);
+    free(idx);
+    return st == DENSIFY_OK ? m : NULL;
+}
+
+static void test_files(const char *tmpdir) {
+    densify_mesh *m = SENTINEL;
+    char path[1024];
+    CHECK_FAIL(densify_mesh_load(NULL, &m), DENSIFY_ERROR_NULL_POINTER, "`path`");
+    CHECK_FAIL(densify_mesh_load("x.obj", NULL), DENSIFY_ERROR_NULL_POINTER, "`out`");
+    CHECK_FAIL(densify_mesh_load("", &m), DENSIFY_ERROR_INVALID_ARGUMENT, "empty");
+    CHECK_FAIL(densify_mesh_load("/nonexistent/densify.obj", &m), DENSIFY_ERROR_IO, "/nonexistent/densify.obj");
+
+    snprintf(path, sizeof path, "%s/bad.obj", tmpdir);
+    FILE *f = fopen(path, "w");
+    fputs("v 0 0 0\nv 1 0 0\nv 0 1 zz\nf 1 2 3\n", f);
+    fclose(f);
+    CHECK_FAIL(densify_mesh_load(path, &m), DENSIFY_ERROR_PARSE, ":3");
+
+    snprintf(path, sizeof path, "%s/nofaces.obj", tmpdir);
+    f = fopen(path, "w");
+    fputs("v 0 0 0\nv 1 0 0\nv 0 1 0\n", f);
+    fclose(f);
+    CHECK_FAIL(densify_mesh_load(path, &m), DENSIFY_ERROR_INVALID_MESH, "no faces");
+
+    snprintf(path, sizeof path, "%s/range.obj", tmpdir);
+    f = fopen(path, "w");
+    fputs("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", f);
+    fclose(f);
+    densify_status st = densify_mesh_load(path, &m);
+    CHECK(st == DENSIFY_ERROR_PARSE || st == DENSIFY_ERROR_INVALID_MESH);
+    CHECK(m == SENTINEL);
+
+    /* Save and load back: the same mesh. */
+    densify_mesh_desc d = tet_desc();
+    densify_mesh *t = NULL;
+    CHECK(densify_mesh_new(&d, &t) == DENSIFY_OK);
+    CHECK_FAIL(densify_mesh_save(NULL, "x.obj"), DENSIFY_ERROR_NULL_POINTER, "`mesh`");
+    CHECK_FAIL(densify_mesh_save(t, NULL), DENSIFY_ERROR_NULL_POINTER, "`path`");
+    snprintf(path, sizeof path, "%s/tet.xyz", tmpdir);
+    CHECK_FAIL(densify_mesh_save(t, path), DENSIFY_ERROR_INVALID_ARGUMENT, "extension");
+    CHECK_FAIL(densify_mesh_save(t, "/nonexistent/dir/tet.obj"), DENSIFY_ERROR_IO, "/nonexistent");
+    snprintf(path, sizeof path, "%s/tet.off", tmpdir);
+    CHECK(densify_mesh_save(t, path) == DENSIFY_OK);
+    densify_mesh *back = NULL;
+    CHECK(densify_mesh_load(path, &back) == DENSIFY_OK);
+    const float *p = NULL;
+    const uint32_t *ix = NULL;
+    size_t n = 0, ni = 0;
+    CHECK(densify_mesh_buffer(back, DENSIFY_BUFFER_POSITIONS, &p, &n) == DENSIFY_OK);
+    CHECK(densify_mesh_indices(back, &ix, &ni) == DENSIFY_OK);
+    CHECK(n == 12 && memcmp(p, tet_pos, sizeof tet_pos) == 0);
+    CHECK(ni == 12 && memcmp(ix, tet_idx, sizeof tet_idx) == 0);
+    densify_mesh_free(back);
+    densify_mesh_free(t);
+}
+
+static void test_detect_and_frozen(void) {
+    densify_mesh *m = grid(12, 1);
+    CHECK(m != NULL);
+    densify_detection *det = (densify_detection *)SENTINEL;
+    densify_detect_options o = densify_detect_options_default();
+    CHECK(o.size == sizeof o && o.detector == DENSIFY_DETECTOR_NEURAL_GAS && o.nodes == 1500);
+    CHECK_FAIL(densify_detect(NULL, &o, &det), DENSIFY_ERROR_NULL_POINTER, "`mesh`");
+    CHECK_FAIL(densify_detect(m, &o, NULL), DENSIFY_ERROR_NULL_POINTER, "`out`");
+    o.detector = 7;
+    CHECK_FAIL(densify_detect(m, &o, &det), DENSIFY_ERROR_INVALID_ARGUMENT, "`detector` 7");
+    o = densify_detect_options_default();
+    o.nodes = 0;
+    CHECK_FAIL(densify_detect(m, &o, &det), DENSIFY_ERROR_INVALID_ARGUMENT, "`nodes`");
+    o = densify_detect_options_default();
+    o.epochs = NAN;
+    CHECK_FAIL(densify_detect(m, &o, &det), DENSIFY_ERROR_INVALID_ARGUMENT, "`epochs`");
+    o = densify_detect_options_default();
+    o.tessellation = 5;
+    CHECK_FAIL(densify_detect(m, &o, &det), DENSIFY_ERROR_INVALID_ARGUMENT, "tessellation");
+    o = densify_detect_options_default();
+    o.detector = DENSIFY_DETECTOR_RANDOM;
+    o.random_count = 0;
+    CHECK_FAIL(densify_detect(m, &o, &det), DENSIFY_ERROR_INVALID_ARGUMENT, "random_count");
+    o.size = 1;
+    CHECK_FAIL(densify_detect(m, &o, &det), DENSIFY_ERROR_STRUCT_SIZE, "size");
+    CHECK(det == (densify_detection *)SENTINEL);
+
+    /* Random detector: exactly random_count distinct, ascending vertices. */
+    o = densify_detect_options_default();
+    o.detector = DENSIFY_DETECTOR_RANDOM;
+    o.random_count = 5;
+    CHECK(densify_detect(m, &o, &det) == DENSIFY_OK);
+    const uint32_t *v = NULL;
+    size_t n = 0;
+    CHECK(densify_detection_vertices(det, &v, &n) == DENSIFY_OK);
+    CHECK(n == 5 && densify_detection_count(det) == 5);
+    for (size_t i = 1; i < n; i++) CHECK(v[i - 1] < v[i]);
+    const float *pts = NULL;
+    CHECK(densify_detection_points(det, &pts, &n) == DENSIFY_OK);
+    CHECK(n == 5);
+    CHECK_FAIL(densify_detection_points(NULL, &pts, &n), DENSIFY_ERROR_NULL_POINTER, "detection");
+    CHECK(densify_detection_count(NULL) == 0);
+
+    /* Neural gas with few nodes runs (and is reproducible with the same seed). */
+    densify_detection *ng1 = NULL, *ng2 = NULL;
+    o = densify_detect_options_default();
+    o.nodes = 20;
+    o.seed = 3;
+    CHECK(densify_detect(m, &o, &ng1) == DENSIFY_OK);
+    CHECK(densify_detect(m, &o, &ng2) == DENSIFY_OK);
+    const uint32_t *a = NULL, *b = NULL;
+    size_t na = 0, nb = 0;
+    CHECK(densify_detection_vertices(ng1, &a, &na) == DENSIFY_OK);
+    CHECK(densify_detection_vertices(ng2, &b, &nb) == DENSIFY_OK);
+    CHECK(na == nb && memcmp(a, b, na * sizeof *a) == 0);
+    densify_detection_free(ng1);
+    densify_detection_free(ng2);
+
+    /* Frozen sets. Vertex 0 of the grid is a corner in faces 0 and 1 (its 1-ring). */
+    densify_frozen *fz = (densify_frozen *)SENTINEL;
+    uint32_t seed0 = 0, bad = 144, badf = 242;
+    CHECK_FAIL(densify_frozen_from_vertices(NULL, &seed0, 1, 1, &fz), DENSIFY_ERROR_NULL_POINTER, "mesh");
+    CHECK_FAIL(densify_frozen_from_vertices(m, NULL, 1, 1, &fz), DENSIFY_ERROR_NULL_POINTER, "vertices");
+    CHECK_FAIL(densify_frozen_from_vertices(m, &bad, 1, 1, &fz), DENSIFY_ERROR_INVALID_ARGUMENT, "vertex 144");
+    CHECK_FAIL(densify_frozen_from_vertices(m, &seed0, 1, 1, NULL), DENSIFY_ERROR_NULL_POINTER, "out");
+    CHECK_FAIL(densify_frozen_from_faces(m, &badf, 1, &fz), DENSIFY_ERROR_INVALID_ARGUMENT, "face 242");
+    CHECK_FAIL(densify_frozen_from_detection(m, NULL, 1, &fz), DENSIFY_ERROR_NULL_POINTER, "detection");
+    CHECK(fz == (densify_frozen *)SENTINEL);
+    CHECK(densify_frozen_from_vertices(m, &seed0, 1, 1, &fz) == DENSIFY_OK);
+    const uint32_t *ff = NULL;
+    CHECK(densify_frozen_faces(fz, &ff, &n) == DENSIFY_OK);
+    CHECK(n == 2 && ff[0] == 0 && ff[1] == 1);
+    densify_frozen_free(fz);
+    /* rings 0 freezes nothing; an empty seed list too. */
+    CHECK(densify_frozen_from_vertices(m, &seed0, 1, 0, &fz) == DENSIFY_OK);
+    CHECK(densify_frozen_count(fz) == 0);
+    densify_frozen_free(fz);
+    CHECK(densify_frozen_from_vertices(m, NULL, 0, 3, &fz) == DENSIFY_OK);
+    CHECK(densify_frozen_count(fz) == 0);
+    densify_frozen_free(fz);
+    /* Around the random detection: every face containing a detected vertex. */
+    CHECK(densify_frozen_from_detection(m, det, 1, &fz) == DENSIFY_OK);
+    CHECK(densify_frozen_count(fz) >= 5);
+    densify_frozen_free(fz);
+    CHECK(densify_frozen_count(NULL) == 0);
+    densify_frozen_free(NULL);
+    densify_detection_free(det);
+    densify_detection_free(NULL);
+    densify_mesh_free(m);
+}
+
+static bool cancel_at_half(void *user, double fraction) {
+    int *calls = (int *)user;
+    (*calls)++;
+    return fraction < 0.5;
+}
+
+static void test_simplify_and_metro(void) {
+    densify_mesh *m = grid(21, 0); /* 800 faces, flat */
+    densify_mesh *other = grid(5, 0);
+    densify_simplified *s = (densify_simplified *)SENTINEL;
+    densify_simplify_options o = densify_simplify_options_default();
+    CHECK(o.size == sizeof o && o.target_faces == 0 && o.target_ratio == 0.1 && o.progress == NULL);
+    CHECK_FAIL(densify_simplify(NULL, NULL, &o, &s), DENSIFY_ERROR_NULL_POINTER, "`mesh`");
+    CHECK_FAIL(densify_simplify(m, NULL, &o, NULL), DENSIFY_ERROR_NULL_POINTER, "`out`");
+    o.target_ratio = 0.0;
+    CHECK_FAIL(densify_simplify(m, NULL, &o, &s), DENSIFY_ERROR_INVALID_ARGUMENT, "target_ratio");
+    o.target_ratio = 1.5;
+    CHECK_FAIL(densify_simplify(m, NULL, &o, &s), DENSIFY_ERROR_INVALID_ARGUMENT, "target_ratio");
+    o = densify_simplify_options_default();
+    o.max_error = -1;
+    CHECK_FAIL(densify_simplify(m, NULL, &o, &s), DENSIFY_ERROR_INVALID_ARGUMENT, "max_error");
+    o = densify_simplify_options_default();
+    o.min_normal_cos = 2;
+    CHECK_FAIL(densify_simplify(m, NULL, &o, &s), DENSIFY_ERROR_INVALID_ARGUMENT, "min_normal_cos");
+    o = densify_simplify_options_default();
+    /* a frozen set made for another mesh */
+    densify_frozen *wrong = NULL;
+    uint32_t v0 = 0;
+    CHECK(densify_frozen_from_vertices(other, &v0, 1, 1, &wrong) == DENSIFY_OK);
+    CHECK_FAIL(densify_simplify(m, wrong, &o, &s), DENSIFY_ERROR_INVALID_ARGUMENT, "made for a mesh with 32 faces");
+    densify_frozen_free(wrong);
+    /* Cancelling (the simplifier reports progress every few thousand collapses, so
+     * this needs a larger mesh: 19602 faces). */
+    densify_mesh *big = grid(100, 1);
+    int calls = 0;
+    o.target_faces = 100;
+    o.progress = cancel_at_half;
+    o.progress_user_data = &calls;
+    CHECK_FAIL(densify_simplify(big, NULL, &o, &s), DENSIFY_ERROR_CANCELLED, "cancel");
+    CHECK(calls >= 2);
+    CHECK(s == (densify_simplified *)SENTINEL);
+    densify_mesh_free(big);
+
+    /* A real run: 100 faces, a frozen patch around the centre vertex 220. */
+    densify_frozen *fz = NULL;
+    uint32_t centre = 220;
+    CHECK(densify_frozen_from_vertices(m, &centre, 1, 2, &fz) == DENSIFY_OK);
+    size_t nfz = densify_frozen_count(fz);
+    CHECK(nfz == 24); /* 2-ring faces of an interior grid vertex: 6 + 18 */
+    o = densify_simplify_options_default();
+    o.target_faces = 100;
+    CHECK(densify_simplify(m, fz, &o, &s) == DENSIFY_OK);
+    densify_simplify_stats st;
+    memset(&st, 0, sizeof st);
+    st.size = sizeof st;
+    CHECK(densify_simplified_stats(s, &st) == DENSIFY_OK);
+    CHECK(st.faces_in == 800 && st.target_faces == 100);
+    CHECK(st.faces_out <= 100 && st.faces_out >= 98 && st.target_reached);
+    CHECK(st.frozen_faces == nfz);
+    CHECK(densify_simplified_reason(s) == NULL);
+    const densify_mesh *out = densify_simplified_mesh(s);
+    CHECK(densify_mesh_face_count(out) == st.faces_out);
+    /* Frozen output faces are their input faces, bit for bit. */
+    const uint32_t *frozen_out = NULL, *face_origin = NULL, *vertex_origin = NULL;
+    size_t nf = 0, no = 0, nv = 0;
+    CHECK(densify_simplified_origin(s, DENSIFY_ORIGIN_FROZEN_FACES, &frozen_out, &nf) == DENSIFY_OK);
+    CHECK(densify_simplified_origin(s, DENSIFY_ORIGIN_FACES, &face_origin, &no) == DENSIFY_OK);
+    CHECK(densify_simplified_origin(s, DENSIFY_ORIGIN_VERTICES, &vertex_origin, &nv) == DENSIFY_OK);
+    CHECK(nf == nfz && no == st.faces_out && nv == densify_mesh_vertex_count(out));
+    const float *pin = NULL, *pout = NULL;
+    const uint32_t *iin = NULL, *iout = NULL;
+    size_t dummy = 0;
+    densify_mesh_buffer(m, DENSIFY_BUFFER_POSITIONS, &pin, &dummy);
+    densify_mesh_buffer(out, DENSIFY_BUFFER_POSITIONS, &pout, &dummy);
+    densify_mesh_indices(m, &iin, &dummy);
+    densify_mesh_indices(out, &iout, &dummy);
+    int same = 1;
+    for (size_t i = 0; i < nf; i++) {
+        uint32_t fo = frozen_out[i], fi = face_origin[fo];
+        for (int c = 0; c < 3; c++)
+            if (memcmp(&pout[3 * iout[3 * fo + c]], &pin[3 * iin[3 * fi + c]], 3 * sizeof(float)) != 0) same = 0;
+    }
+    CHECK(same);
+    const uint32_t *tbl = (const uint32_t *)tet_idx;
+    CHECK_FAIL(densify_simplified_origin(s, 9, &tbl, &nf), DENSIFY_ERROR_INVALID_ARGUMENT, "`which` 9");
+    CHECK(tbl == tet_idx);
+    CHECK_FAIL(densify_simplified_stats(NULL, &st), DENSIFY_ERROR_NULL_POINTER, "result");
+    CHECK_FAIL(densify_simplified_stats(s, NULL), DENSIFY_ERROR_NULL_POINTER, "stats");
+    CHECK(densify_simplified_mesh(NULL) == NULL);
+    CHECK(densify_simplified_reason(NULL) == NULL);
+
+    /* Metro: a flat grid simplified stays in its plane, so the error is ~0. */
+    densify_metro_result r;
+    memset(&r, 0, sizeof r);
+    r.size = sizeof r;
+    CHECK_FAIL(densify_metro(NULL, out, NULL, &r), DENSIFY_ERROR_NULL_POINTER, "reference");
+    CHECK_FAIL(densify_metro(m, NULL, NULL, &r), DENSIFY_ERROR_NULL_POINTER, "approximation");
+    CHECK_FAIL(densify_metro(m, out, NULL, NULL), DENSIFY_ERROR_NULL_POINTER, "result");
+    densify_metro_options mo = densify_metro_options_default();
+    mo.region_center_count = 1;
+    CHECK_FAIL(densify_metro(m, out, &mo, &r), DENSIFY_ERROR_NULL_POINTER, "region_centers");
+    float c[3] = {0.5f, 0.5f, 0.0f};
+    mo.region_centers = c;
+    mo.region_radius = -1;
+    CHECK_FAIL(densify_metro(m, out, &mo, &r), DENSIFY_ERROR_INVALID_ARGUMENT, "region_radius");
+    mo.vertex_samples = mo.edge_samples = mo.face_samples = false;
+    mo.region_radius = 0.05;
+    CHECK(densify_metro(m, out, &mo, &r) != DENSIFY_OK); /* no samples at all */
+    mo = densify_metro_options_default();
+    mo.region_centers = c;
+    mo.region_center_count = 1;
+    mo.region_radius = 0.05;
+    CHECK(densify_metro(m, out, &mo, &r) == DENSIFY_OK);
+    CHECK(r.hausdorff < 1e-6 && r.forward_samples > 0 && r.backward_samples > 0);
+    CHECK(r.bbox_diagonal > 1.4142 && r.bbox_diagonal < 1.4143);
+    CHECK(r.region_samples > 0 && r.region_hausdorff < 1e-6);
+    r.size = 0;
+    CHECK_FAIL(densify_metro(m, out, NULL, &r), DENSIFY_ERROR_STRUCT_SIZE, "size");
+
+    densify_simplified_free(s);
+    densify_simplified_free(NULL);
+    densify_frozen_free(fz);
+    densify_mesh_free(other);
+    densify_mesh_free(m);
+}
+
+int main(int argc, char **argv) {
+    const char *tmpdir = argc > 1 ? argv[1] : "/tmp";
     test_status_names();
     test_create_misuse();
     test_old_struct_size_and_strides();
     test_accessor_misuse();
     test_findings();
+    test_files(tmpdir);
+    test_detect_and_frozen();
+    test_simplify_and_metro();
     test_threads();
     printf("misuse: %d passed, %d failed\n", passed, failed);
     return failed != 0;

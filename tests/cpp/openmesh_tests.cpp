@@ -5,7 +5,10 @@
 #include "densify.hpp"
 #include "meshgen.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cstdio>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -70,8 +73,121 @@ static void check_info(const omtest::named_mesh &nm) {
     CHECK(back.n_faces() == m.n_faces());
 }
 
+/// OpenMesh's verdict on a densify result: every face accepted by the halfedge
+/// structure, every vertex manifold.
+static bool openmesh_manifold(const densify::mesh &d, TriMesh &om) {
+    if (to_openmesh(d, om) != 0) return false;
+    for (auto v : om.vertices()) {
+        if (!om.is_isolated(v) && !om.is_manifold(v)) return false;
+    }
+    return true;
+}
+
+using Tri = std::array<float, 9>;
+
+/// A face as its corner positions, rotated so the smallest corner comes first
+/// (orientation kept).
+static Tri canonical(const float *a, const float *b, const float *c) {
+    const float *p[3] = {a, b, c};
+    int k = 0;
+    for (int i = 1; i < 3; i++) {
+        if (std::lexicographical_compare(p[i], p[i] + 3, p[k], p[k] + 3)) k = i;
+    }
+    Tri t;
+    for (int i = 0; i < 3; i++) std::copy(p[(k + i) % 3], p[(k + i) % 3] + 3, t.begin() + 3 * i);
+    return t;
+}
+
+/// Every frozen input face appears in OpenMesh's copy of the output with the same
+/// corner positions (bit for bit) and orientation.
+static bool frozen_faces_kept(const densify::mesh &in, const densify::frozen &fz, const TriMesh &out) {
+    std::set<Tri> have;
+    for (auto f : out.faces()) {
+        std::vector<TriMesh::Point> c;
+        for (auto v : out.fv_range(f)) c.push_back(out.point(v));
+        have.insert(canonical(c[0].data(), c[1].data(), c[2].data()));
+    }
+    auto pos = in.positions();
+    auto idx = in.indices();
+    for (auto f : fz.face_indices()) {
+        Tri t = canonical(&pos[3 * idx[3 * f]], &pos[3 * idx[3 * f + 1]], &pos[3 * idx[3 * f + 2]]);
+        if (!have.count(t)) return false;
+    }
+    return true;
+}
+
+/// densify at a target: face count, manifoldness, frozen faces, all checked by OpenMesh.
+static void check_simplify_with_frozen(const omtest::named_mesh &nm) {
+    densify::mesh d = to_densify(nm.mesh);
+    // Seeds: every 97th vertex; the 1-ring faces around them are frozen.
+    std::vector<std::uint32_t> seeds;
+    for (std::uint32_t v = 0; v < d.vertex_count(); v += 97) seeds.push_back(v);
+    auto fz = densify::frozen::around_vertices(d, seeds, 1);
+    std::size_t target = std::max<std::size_t>(d.face_count() / 5, fz.size() + 50);
+    auto s = densify::simplify(d, &fz, target);
+    auto st = s.stats();
+    densify::mesh out = s.mesh();
+    TriMesh om;
+    bool manifold = openmesh_manifold(out, om);
+    bool count_ok = st.target_reached && om.n_faces() <= target && om.n_faces() + 2 >= target;
+    bool kept = frozen_faces_kept(d, fz, om);
+    std::printf("frozen %-13s %6zu -> %5zu faces (target %5zu, %4zu frozen): manifold %s, count %s, frozen kept %s\n",
+                nm.name.c_str(), d.face_count(), std::size_t(om.n_faces()), target, fz.size(),
+                manifold ? "yes" : "NO", count_ok ? "ok" : "WRONG", kept ? "yes" : "NO");
+    CHECK(manifold);
+    CHECK(count_ok);
+    CHECK(kept);
+    CHECK(st.frozen_faces == fz.size());
+}
+
+/// densify vs OpenMesh's Decimater (ModQuadric + ModNormalFlipping) at the same
+/// target, both measured with densify's Metro against the original.
+struct comparison {
+    std::string name;
+    std::size_t target, faces_densify, faces_openmesh;
+    densify_metro_result densify_err, openmesh_err;
+};
+
+static comparison compare_with_decimater(const omtest::named_mesh &nm, double ratio) {
+    densify::mesh d = to_densify(nm.mesh);
+    std::size_t target = static_cast<std::size_t>(ratio * double(d.face_count()) + 0.5);
+    auto s = densify::simplify(d, nullptr, target);
+    TriMesh om = nm.mesh;
+    omtest::decimate(om, target);
+    densify::mesh om_as_densify = to_densify(om);
+    TriMesh check;
+    CHECK(openmesh_manifold(s.mesh(), check));
+    comparison c{nm.name,
+                 target,
+                 densify_mesh_face_count(s.mesh_handle()),
+                 std::size_t(om.n_faces()),
+                 densify::metro(d.get(), s.mesh_handle()),
+                 densify::metro(d, om_as_densify)};
+    return c;
+}
+
 int main() {
     auto meshes = test_meshes();
     for (const auto &nm : meshes) check_info(nm);
+    for (const auto &nm : meshes) check_simplify_with_frozen(nm);
+
+    std::printf("\n%-13s %6s %6s %6s   %-21s %-21s\n", "mesh", "target", "F ours", "F OM",
+                "Hausdorff % diag ours/OM", "mean % diag ours/OM");
+    int no_higher = 0, compared = 0;
+    for (double ratio : {0.25, 0.1}) {
+        for (const auto &nm : meshes) {
+            comparison c = compare_with_decimater(nm, ratio);
+            double diag = c.densify_err.bbox_diagonal;
+            std::printf("%-13s %6zu %6zu %6zu   %8.4f / %-8.4f   %8.5f / %-8.5f\n", c.name.c_str(), c.target,
+                        c.faces_densify, c.faces_openmesh, 100 * c.densify_err.hausdorff / diag,
+                        100 * c.openmesh_err.hausdorff / diag, 100 * c.densify_err.forward_mean / diag,
+                        100 * c.openmesh_err.forward_mean / diag);
+            CHECK(c.faces_densify <= c.target && c.faces_densify + 2 >= c.target);
+            compared++;
+            if (c.densify_err.hausdorff <= c.openmesh_err.hausdorff) no_higher++;
+        }
+    }
+    std::printf("densify's Hausdorff error is no higher than OpenMesh's in %d of %d comparisons\n", no_higher,
+                compared);
     return REPORT("openmesh_tests");
 }

@@ -16,27 +16,12 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
-
-/**
- * Major version of the library, equal to the `DENSIFY_VERSION_MAJOR` macro of the
- * header it was built with.
- */
+/** Version of this header: "0.1.0". Compare with densify_version() at run time. */
 #define DENSIFY_VERSION_MAJOR 0
-
-/**
- * Minor version.
- */
 #define DENSIFY_VERSION_MINOR 1
-
-/**
- * Patch version.
- */
 #define DENSIFY_VERSION_PATCH 0
+#define DENSIFY_VERSION_STRING "0.1.0"
 
-/**
- * Faces of worse quality than this are created only if they were already that bad.
- */
-#define MIN_QUALITY 0.02
 
 /**
  * Which vertex buffer `densify_mesh_buffer` returns.
@@ -641,7 +626,9 @@ extern "C" {
 
 /**
  * The library's version as "MAJOR.MINOR.PATCH" (static string, never NULL). Compare
- * with the header's `DENSIFY_VERSION_*` macros to detect a header/library mismatch.
+ * with the header's `DENSIFY_VERSION_STRING` (and `DENSIFY_VERSION_MAJOR`/`_MINOR`/
+ * `_PATCH`) to detect a header/library mismatch. The header's macros are written from
+ * Cargo.toml by `scripts/gen-header`.
  */
 const char *densify_version(void);
 

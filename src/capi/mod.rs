@@ -40,16 +40,10 @@ pub use status::*;
 
 use std::ffi::{c_char, c_void};
 
-/// Major version of the library, equal to the `DENSIFY_VERSION_MAJOR` macro of the
-/// header it was built with.
-pub const DENSIFY_VERSION_MAJOR: u32 = 0;
-/// Minor version.
-pub const DENSIFY_VERSION_MINOR: u32 = 1;
-/// Patch version.
-pub const DENSIFY_VERSION_PATCH: u32 = 0;
-
 /// The library's version as "MAJOR.MINOR.PATCH" (static string, never NULL). Compare
-/// with the header's `DENSIFY_VERSION_*` macros to detect a header/library mismatch.
+/// with the header's `DENSIFY_VERSION_STRING` (and `DENSIFY_VERSION_MAJOR`/`_MINOR`/
+/// `_PATCH`) to detect a header/library mismatch. The header's macros are written from
+/// Cargo.toml by `scripts/gen-header`.
 #[no_mangle]
 pub extern "C" fn densify_version() -> *const c_char {
     const V: &str = concat!(env!("CARGO_PKG_VERSION"), "\0");
@@ -92,11 +86,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn version_constants_match_cargo_toml() {
-        let v = |s: &str| s.parse::<u32>().unwrap();
-        assert_eq!(DENSIFY_VERSION_MAJOR, v(env!("CARGO_PKG_VERSION_MAJOR")));
-        assert_eq!(DENSIFY_VERSION_MINOR, v(env!("CARGO_PKG_VERSION_MINOR")));
-        assert_eq!(DENSIFY_VERSION_PATCH, v(env!("CARGO_PKG_VERSION_PATCH")));
+    fn version_matches_cargo_toml() {
         // SAFETY: densify_version returns a static NUL-terminated string.
         let s = unsafe { std::ffi::CStr::from_ptr(densify_version()) };
         assert_eq!(s.to_str().unwrap(), env!("CARGO_PKG_VERSION"));

@@ -14,6 +14,7 @@ int main(void) {
         fprintf(stderr, "header says %s, library says %s\n", expect, densify_version());
         return 1;
     }
+    if (strcmp(DENSIFY_VERSION_STRING, densify_version()) != 0) return 1;
     printf("header_twice (C): version %s\n", densify_version());
     return 0;
 }

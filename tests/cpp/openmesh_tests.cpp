@@ -184,6 +184,10 @@ int main() {
                         100 * c.openmesh_err.forward_mean / diag);
             CHECK(c.faces_densify <= c.target && c.faces_densify + 2 >= c.target);
             compared++;
+            // The cross-check: densify's error is no higher than OpenMesh's, both as
+            // Hausdorff distance and as mean distance.
+            CHECK(c.densify_err.hausdorff <= c.openmesh_err.hausdorff);
+            CHECK(c.densify_err.forward_mean <= c.openmesh_err.forward_mean);
             if (c.densify_err.hausdorff <= c.openmesh_err.hausdorff) no_higher++;
         }
     }

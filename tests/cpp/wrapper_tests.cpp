@@ -1,6 +1,10 @@
 // Tests of the header-only C++ wrapper (bindings/cpp/densify.hpp): RAII, moves,
 // exceptions carrying the status, views of library-owned buffers.
 #include "check.hpp"
+
+#ifndef WRAPPER_TESTS_NAME
+#define WRAPPER_TESTS_NAME "wrapper_tests"
+#endif
 #include "densify.hpp"
 
 #include <string>
@@ -70,5 +74,5 @@ int main() {
     }
     for (auto &th : threads) th.join();
     for (int t = 0; t < 4; t++) CHECK(ok[t] == 100);
-    return REPORT("wrapper_tests");
+    return REPORT(WRAPPER_TESTS_NAME);
 }

@@ -10,13 +10,14 @@ target/{release,debug}, or the system (see ``_lib.load``). Failing calls raise
 """
 
 import ctypes
+import os
 
 import numpy as np
 
 from . import _lib
 from ._lib import lib
 
-__all__ = ["DensifyError", "Mesh", "version"]
+__all__ = ["DensifyError", "Mesh", "Simplified", "detect", "frozen_faces", "metro", "simplify", "version"]
 
 
 class DensifyError(Exception):
@@ -87,6 +88,17 @@ class Mesh:
         out = ctypes.c_void_p()
         _check(lib.densify_mesh_new(ctypes.byref(d), ctypes.byref(out)))
         return cls(out.value)
+
+    @classmethod
+    def load(cls, path):
+        """Reads a mesh file (OBJ, glTF/GLB, PLY, OFF, STL)."""
+        out = ctypes.c_void_p()
+        _check(lib.densify_mesh_load(os.fsencode(path), ctypes.byref(out)))
+        return cls(out.value)
+
+    def save(self, path):
+        """Writes the mesh in the format its extension names, atomically."""
+        _check(lib.densify_mesh_save(self._handle(), os.fsencode(path)))
 
     def close(self):
         """Frees the mesh now (also done when the object is collected)."""
@@ -185,3 +197,144 @@ class Mesh:
             return out
         finally:
             lib.densify_report_free(r)
+
+
+def _u32_view(ptr, n):
+    if n == 0:
+        return np.zeros(0, dtype=np.uint32)
+    return np.ctypeslib.as_array(ptr, shape=(n,)).copy()
+
+
+def detect(mesh, detector="ng", seed=0, nodes=None, epochs=None, random_count=None):
+    """Interest vertices (ascending uint32 array of file-vertex indices) found by the
+    neural gas (``"ng"``) or the random baseline (``"random"``)."""
+    if detector not in _lib.DETECTORS:
+        raise ValueError("detector must be one of %s" % sorted(_lib.DETECTORS))
+    o = lib.densify_detect_options_default()
+    o.detector = _lib.DETECTORS[detector]
+    o.seed = seed
+    if nodes is not None:
+        o.nodes = nodes
+    if epochs is not None:
+        o.epochs = epochs
+    if random_count is not None:
+        o.random_count = random_count
+    d = ctypes.c_void_p()
+    _check(lib.densify_detect(mesh._handle(), ctypes.byref(o), ctypes.byref(d)))
+    try:
+        ptr = _lib.c_u32_p()
+        n = _lib.c_size()
+        _check(lib.densify_detection_vertices(d, ctypes.byref(ptr), ctypes.byref(n)))
+        return _u32_view(ptr, n.value)
+    finally:
+        lib.densify_detection_free(d)
+
+
+class _Frozen:
+    def __init__(self, mesh, vertices=None, rings=1, faces=None):
+        self._h = ctypes.c_void_p()
+        if faces is not None:
+            arr = np.ascontiguousarray(faces, dtype=np.uint32)
+            _check(
+                lib.densify_frozen_from_faces(
+                    mesh._handle(), arr.ctypes.data_as(_lib.c_u32_p), arr.size, ctypes.byref(self._h)
+                )
+            )
+        else:
+            arr = np.ascontiguousarray(vertices if vertices is not None else [], dtype=np.uint32)
+            _check(
+                lib.densify_frozen_from_vertices(
+                    mesh._handle(), arr.ctypes.data_as(_lib.c_u32_p), arr.size, rings, ctypes.byref(self._h)
+                )
+            )
+
+    def faces(self):
+        ptr = _lib.c_u32_p()
+        n = _lib.c_size()
+        _check(lib.densify_frozen_faces(self._h, ctypes.byref(ptr), ctypes.byref(n)))
+        return _u32_view(ptr, n.value)
+
+    def __del__(self):
+        if getattr(self, "_h", None) is not None and self._h.value:
+            lib.densify_frozen_free(self._h)
+            self._h = ctypes.c_void_p()
+
+
+def frozen_faces(mesh, vertices, rings=1):
+    """The paper's n-ring face set around seed vertices, as ascending face indices."""
+    return _Frozen(mesh, vertices=vertices, rings=rings).faces()
+
+
+class Simplified:
+    """The result of :func:`simplify`: ``mesh`` (a :class:`Mesh` copy), ``stats``
+    (dict), ``reason`` (str or None), ``vertex_origin``, ``face_origin`` and
+    ``frozen_faces`` (uint32 arrays)."""
+
+    def __init__(self, handle):
+        try:
+            out = ctypes.c_void_p()
+            _check(lib.densify_mesh_clone(lib.densify_simplified_mesh(handle), ctypes.byref(out)))
+            self.mesh = Mesh(out.value)
+            st = _lib.SimplifyStats()
+            st.size = ctypes.sizeof(st)
+            _check(lib.densify_simplified_stats(handle, ctypes.byref(st)))
+            self.stats = {name: getattr(st, name) for name, _ in _lib.SimplifyStats._fields_ if name != "size"}
+            r = lib.densify_simplified_reason(handle)
+            self.reason = r.decode() if r else None
+
+            def table(which):
+                ptr = _lib.c_u32_p()
+                n = _lib.c_size()
+                _check(lib.densify_simplified_origin(handle, which, ctypes.byref(ptr), ctypes.byref(n)))
+                return _u32_view(ptr, n.value)
+
+            self.vertex_origin = table(_lib.ORIGIN_VERTICES)
+            self.face_origin = table(_lib.ORIGIN_FACES)
+            self.frozen_faces = table(_lib.ORIGIN_FROZEN_FACES)
+        finally:
+            lib.densify_simplified_free(handle)
+
+
+def simplify(mesh, target_faces=None, ratio=0.1, frozen_vertices=None, rings=1, frozen_faces=None,
+             strict_freeze=False, max_error=0.0, progress=None):
+    """Quadric edge collapse to ``target_faces`` (or ``ratio`` of the faces), keeping
+    the n-ring faces around ``frozen_vertices`` (or the given ``frozen_faces``)
+    bit-identical. ``progress(fraction) -> bool`` may cancel by returning False
+    (raises DensifyError with status DENSIFY_ERROR_CANCELLED)."""
+    o = lib.densify_simplify_options_default()
+    if target_faces is not None:
+        o.target_faces = target_faces
+    o.target_ratio = ratio
+    o.strict_freeze = strict_freeze
+    o.max_error = max_error
+    errors = []
+    if progress is not None:
+
+        def cb(_user, fraction):
+            try:
+                return bool(progress(fraction))
+            except BaseException as e:  # never let an exception unwind through C
+                errors.append(e)
+                return False
+
+        o.progress = _lib.PROGRESS_FN(cb)
+    fz = None
+    if frozen_vertices is not None or frozen_faces is not None:
+        fz = _Frozen(mesh, vertices=frozen_vertices, rings=rings, faces=frozen_faces)
+    out = ctypes.c_void_p()
+    status = lib.densify_simplify(mesh._handle(), fz._h if fz else None, ctypes.byref(o), ctypes.byref(out))
+    if errors:
+        raise errors[0]
+    _check(status)
+    return Simplified(out.value)
+
+
+def metro(reference, approximation, samples=0):
+    """Metro error of ``approximation`` against ``reference`` as a dict (mesh units;
+    ``bbox_diagonal`` is the reference's)."""
+    o = lib.densify_metro_options_default()
+    o.samples = samples
+    r = _lib.MetroResult()
+    r.size = ctypes.sizeof(r)
+    _check(lib.densify_metro(reference._handle(), approximation._handle(), ctypes.byref(o), ctypes.byref(r)))
+    return {name: getattr(r, name) for name, _ in _lib.MetroResult._fields_ if name not in ("size", "region_hausdorff", "region_samples")}

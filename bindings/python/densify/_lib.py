@@ -112,7 +112,94 @@ FINDING_KINDS = [
     "weld_out_of_range",
 ]
 
+class DetectOptions(ctypes.Structure):
+    """densify_detect_options."""
+
+    _fields_ = [
+        ("size", c_size),
+        ("detector", ctypes.c_uint32),
+        ("tessellation", ctypes.c_uint32),
+        ("rule", ctypes.c_uint32),
+        ("seed", ctypes.c_uint64),
+        ("nodes", c_size),
+        ("sparse_points", c_size),
+        ("epochs", ctypes.c_double),
+        ("random_count", c_size),
+    ]
+
+
+PROGRESS_FN = ctypes.CFUNCTYPE(ctypes.c_bool, ctypes.c_void_p, ctypes.c_double)
+
+
+class SimplifyOptions(ctypes.Structure):
+    """densify_simplify_options."""
+
+    _fields_ = [
+        ("size", c_size),
+        ("target_faces", c_size),
+        ("target_ratio", ctypes.c_double),
+        ("max_error", ctypes.c_double),
+        ("strict_freeze", ctypes.c_bool),
+        ("boundary_weight", ctypes.c_double),
+        ("min_normal_cos", ctypes.c_double),
+        ("progress", PROGRESS_FN),
+        ("progress_user_data", ctypes.c_void_p),
+    ]
+
+
+class SimplifyStats(ctypes.Structure):
+    """densify_simplify_stats."""
+
+    _fields_ = [
+        ("size", c_size),
+        ("faces_in", c_size),
+        ("faces_out", c_size),
+        ("target_faces", c_size),
+        ("frozen_faces", c_size),
+        ("collapses", c_size),
+        ("max_collapse_cost", ctypes.c_double),
+        ("target_reached", ctypes.c_bool),
+    ]
+
+
+class MetroOptions(ctypes.Structure):
+    """densify_metro_options."""
+
+    _fields_ = [
+        ("size", c_size),
+        ("samples", ctypes.c_uint64),
+        ("vertex_samples", ctypes.c_bool),
+        ("edge_samples", ctypes.c_bool),
+        ("face_samples", ctypes.c_bool),
+        ("region_centers", c_float_p),
+        ("region_center_count", c_size),
+        ("region_radius", ctypes.c_double),
+    ]
+
+
+class MetroResult(ctypes.Structure):
+    """densify_metro_result."""
+
+    _fields_ = [
+        ("size", c_size),
+        ("hausdorff", ctypes.c_double),
+        ("forward_max", ctypes.c_double),
+        ("forward_mean", ctypes.c_double),
+        ("forward_rms", ctypes.c_double),
+        ("backward_max", ctypes.c_double),
+        ("backward_mean", ctypes.c_double),
+        ("backward_rms", ctypes.c_double),
+        ("bbox_diagonal", ctypes.c_double),
+        ("forward_samples", ctypes.c_uint64),
+        ("backward_samples", ctypes.c_uint64),
+        ("region_hausdorff", ctypes.c_double),
+        ("region_samples", ctypes.c_uint64),
+    ]
+
+
 BUFFER_POSITIONS, BUFFER_NORMALS, BUFFER_UVS = 0, 1, 2
+ORIGIN_VERTICES, ORIGIN_FACES, ORIGIN_FROZEN_FACES = 0, 1, 2
+DETECTORS = {"ng": 0, "random": 1}
 
 lib = load()
 st = ctypes.c_int
@@ -142,3 +229,26 @@ _sig("densify_report_count", c_size, vp)
 _sig("densify_report_get", st, vp, c_size, ctypes.POINTER(Finding))
 _sig("densify_report_message", ctypes.c_char_p, vp, c_size)
 _sig("densify_report_free", None, vp)
+_sig("densify_mesh_load", st, ctypes.c_char_p, ctypes.POINTER(vp))
+_sig("densify_mesh_save", st, vp, ctypes.c_char_p)
+_sig("densify_detect_options_default", DetectOptions)
+_sig("densify_detect", st, vp, ctypes.POINTER(DetectOptions), ctypes.POINTER(vp))
+_sig("densify_detection_vertices", st, vp, ctypes.POINTER(c_u32_p), ctypes.POINTER(c_size))
+_sig("densify_detection_points", st, vp, ctypes.POINTER(c_float_p), ctypes.POINTER(c_size))
+_sig("densify_detection_count", c_size, vp)
+_sig("densify_detection_free", None, vp)
+_sig("densify_frozen_from_vertices", st, vp, c_u32_p, c_size, ctypes.c_uint32, ctypes.POINTER(vp))
+_sig("densify_frozen_from_detection", st, vp, vp, ctypes.c_uint32, ctypes.POINTER(vp))
+_sig("densify_frozen_from_faces", st, vp, c_u32_p, c_size, ctypes.POINTER(vp))
+_sig("densify_frozen_faces", st, vp, ctypes.POINTER(c_u32_p), ctypes.POINTER(c_size))
+_sig("densify_frozen_count", c_size, vp)
+_sig("densify_frozen_free", None, vp)
+_sig("densify_simplify_options_default", SimplifyOptions)
+_sig("densify_simplify", st, vp, vp, ctypes.POINTER(SimplifyOptions), ctypes.POINTER(vp))
+_sig("densify_simplified_mesh", vp, vp)
+_sig("densify_simplified_stats", st, vp, ctypes.POINTER(SimplifyStats))
+_sig("densify_simplified_reason", ctypes.c_char_p, vp)
+_sig("densify_simplified_origin", st, vp, ctypes.c_uint32, ctypes.POINTER(c_u32_p), ctypes.POINTER(c_size))
+_sig("densify_simplified_free", None, vp)
+_sig("densify_metro_options_default", MetroOptions)
+_sig("densify_metro", st, vp, vp, ctypes.POINTER(MetroOptions), ctypes.POINTER(MetroResult))

@@ -1,0 +1,97 @@
+"""Detection, frozen sets, simplification, Metro and files through the bindings."""
+
+import ctypes
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import densify
+from densify import _lib
+
+SPOT = Path(__file__).resolve().parents[3] / "tests" / "data" / "capi" / "spot.obj"
+
+
+def grid(n, bump=0.0):
+    i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    x, y = i.ravel() / (n - 1), j.ravel() / (n - 1)
+    pos = np.stack([x, y, bump * np.sin(6 * x) * np.cos(5 * y)], axis=1)
+    a = (i[:-1, :-1] * n + j[:-1, :-1]).ravel()
+    b, c, d = a + n, a + n + 1, a + 1
+    faces = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+    return densify.Mesh.from_arrays(pos, faces)
+
+
+def test_struct_sizes_match_the_library():
+    for default, struct in [
+        (_lib.lib.densify_detect_options_default, _lib.DetectOptions),
+        (_lib.lib.densify_simplify_options_default, _lib.SimplifyOptions),
+        (_lib.lib.densify_metro_options_default, _lib.MetroOptions),
+    ]:
+        assert default().size == ctypes.sizeof(struct)
+
+
+def test_load_save_round_trip(tmp_path):
+    m = densify.Mesh.load(SPOT)
+    assert m.info()["file_vertex_count"] == 2930 and m.face_count == 5856
+    assert m.uvs is not None
+    out = tmp_path / "spot.ply"
+    m.save(out)
+    back = densify.Mesh.load(out)
+    np.testing.assert_array_equal(back.faces, m.faces)
+    np.testing.assert_array_equal(back.positions, m.positions)
+    with pytest.raises(densify.DensifyError) as e:
+        densify.Mesh.load(tmp_path / "missing.obj")
+    assert e.value.status == "DENSIFY_ERROR_IO"
+
+
+def test_frozen_faces_of_a_grid_corner():
+    # vertex 0 of the grid is in faces 0 (a, b, c) and the first face of the second
+    # half (a, c, d): 2 (n - 1)^2 / 2 = 121 for n = 12
+    m = grid(12)
+    assert list(densify.frozen_faces(m, [0], rings=1)) == [0, 121]
+    assert len(densify.frozen_faces(m, [0], rings=0)) == 0
+    with pytest.raises(densify.DensifyError) as e:
+        densify.frozen_faces(m, [144])
+    assert e.value.status == "DENSIFY_ERROR_INVALID_ARGUMENT"
+
+
+def test_detect_is_deterministic():
+    m = grid(16, bump=0.2)
+    a = densify.detect(m, nodes=20, seed=5)
+    b = densify.detect(m, nodes=20, seed=5)
+    np.testing.assert_array_equal(a, b)
+    assert a.dtype == np.uint32 and np.all(np.diff(a.astype(np.int64)) > 0)
+    r = densify.detect(m, detector="random", random_count=7)
+    assert len(r) == 7
+
+
+def test_simplify_keeps_frozen_faces_and_budget():
+    m = grid(21, bump=0.1)  # 800 faces
+    s = densify.simplify(m, target_faces=120, frozen_vertices=[220], rings=2)
+    assert s.stats["target_reached"] and 118 <= s.stats["faces_out"] <= 120
+    assert s.stats["frozen_faces"] == 24 == len(s.frozen_faces)
+    pin, fin = m.positions, m.faces
+    pout, fout = s.mesh.positions, s.mesh.faces
+    for f in s.frozen_faces:
+        np.testing.assert_array_equal(pout[fout[f]], pin[fin[s.face_origin[f]]])
+    # surviving vertices are distinct input vertices (free ones may have moved)
+    assert len(np.unique(s.vertex_origin)) == len(s.vertex_origin) == len(pout)
+    assert s.vertex_origin.max() < len(pin)
+    err = densify.metro(m, s.mesh)
+    assert 0 < err["hausdorff"] < 0.1 * err["bbox_diagonal"]
+    assert densify.metro(m, m)["hausdorff"] == 0.0
+
+
+def test_progress_can_cancel_and_exceptions_propagate():
+    m = grid(100, bump=0.1)  # 19602 faces: progress is reported every few thousand collapses
+    seen = []
+    with pytest.raises(densify.DensifyError) as e:
+        densify.simplify(m, target_faces=100, progress=lambda f: seen.append(f) or f < 0.3)
+    assert e.value.status == "DENSIFY_ERROR_CANCELLED" and seen
+
+    def boom(_):
+        raise KeyError("from the callback")
+
+    with pytest.raises(KeyError):
+        densify.simplify(m, target_faces=100, progress=boom)

@@ -80,7 +80,8 @@ def test_simplify_keeps_frozen_faces_and_budget():
     assert s.vertex_origin.max() < len(pin)
     err = densify.metro(m, s.mesh)
     assert 0 < err["hausdorff"] < 0.1 * err["bbox_diagonal"]
-    assert densify.metro(m, m)["hausdorff"] == 0.0
+    # against itself: zero up to rounding in the closest-point computation
+    assert densify.metro(m, m)["hausdorff"] < 1e-12
 
 
 def test_progress_can_cancel_and_exceptions_propagate():

@@ -12,6 +12,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod lod;
 pub mod mesh;
 
 pub use error::{Error, Result};

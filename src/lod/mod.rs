@@ -1,0 +1,16 @@
+//! Level-of-detail sets with frozen regions of interest, and the learned face-count
+//! predictor (Cretu & Payeur §III.D; METHOD §6).
+//!
+//! - [`levels`]: level ranges, snapshot grids, ring sizes;
+//! - [`targets`]: error curves and the rules that turn them into training targets;
+//! - [`descriptor`]: the fixed-length mesh descriptor the predictor reads;
+//! - [`mlp`]: the two-layer network, its training and its JSON model format;
+//! - `lbfgs`, `dense`, `rng`: the small numerical pieces those need.
+
+mod dense;
+pub mod descriptor;
+mod lbfgs;
+pub mod levels;
+pub mod mlp;
+mod rng;
+pub mod targets;

@@ -95,7 +95,10 @@ pub fn describe(mesh: &Mesh, topo: &Topology, interest: Option<Interest<'_>>) ->
     let areas: Vec<f64> = faces.iter().map(|f| tri_area(&pos, f)).collect();
     let area: f64 = areas.iter().sum();
     let diag = reference_length(&pos, faces, &areas, area);
-    if !(diag > 0.0) || !diag.is_finite() || !(area > 0.0) {
+    if diag.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+        || !diag.is_finite()
+        || area.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+    {
         return Err(Error::input("mesh has zero or non-finite extent or area"));
     }
     let mut d = Vec::with_capacity(DESCRIPTOR_LEN);
@@ -179,7 +182,7 @@ pub fn describe(mesh: &Mesh, topo: &Topology, interest: Option<Interest<'_>>) ->
 
 /// Twice the largest distance of a face corner from the area-weighted centroid.
 fn reference_length(pos: &[[f64; 3]], faces: &[[u32; 3]], areas: &[f64], area: f64) -> f64 {
-    if !(area > 0.0) {
+    if area.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return 0.0;
     }
     let mut c = [0.0; 3];
@@ -298,7 +301,7 @@ fn d2_histogram(pos: &[[f64; 3]], faces: &[[u32; 3]], areas: &[f64], diag: f64) 
         return [0.0; 8];
     }
     let mut rng = SplitMix64::new(D2_SEED);
-    let mut sample = |rng: &mut SplitMix64| -> [f64; 3] {
+    let sample = |rng: &mut SplitMix64| -> [f64; 3] {
         let t = rng.next_f64() * acc;
         let fi = cdf.partition_point(|&c| c <= t).min(faces.len() - 1);
         let [a, b, c] = faces[fi].map(|v| pos[v as usize]);

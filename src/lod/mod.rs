@@ -9,6 +9,7 @@
 
 mod dense;
 pub mod descriptor;
+pub mod export;
 mod lbfgs;
 pub mod levels;
 pub mod mlp;

@@ -10,11 +10,15 @@
 //!   Knows no algorithm.
 //! - [`metro`]: Metro surface error (sampling, BVH closest points, statistics) between
 //!   a reference mesh and an approximation.
+//! - [`detect`]: interest-point detectors (neural gas, random baseline) behind one trait.
+//! - [`ipbench`]: the human-marked interest point benchmark (FNE, FPE, WME).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod detect;
 pub mod error;
 pub mod lod;
+pub mod ipbench;
 pub mod mesh;
 pub mod metro;
 

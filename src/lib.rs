@@ -12,6 +12,7 @@
 //!   a reference mesh and an approximation.
 //! - [`detect`]: interest-point detectors (neural gas, random baseline) behind one trait.
 //! - [`ipbench`]: the human-marked interest point benchmark (FNE, FPE, WME).
+//! - [`sample`]: the embedded sample mesh (the Stanford Bunny).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -21,6 +22,7 @@ pub mod lod;
 pub mod ipbench;
 pub mod mesh;
 pub mod metro;
+pub mod sample;
 
 pub use error::{Error, Result};
 pub use mesh::Mesh;

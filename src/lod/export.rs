@@ -17,9 +17,9 @@
 //! Every file is written to a temporary name in the target directory and renamed into
 //! place, so a failure never leaves a partial output under the final name.
 
+use crate::mesh::io::write_atomic;
 use crate::{Error, Mesh, Result};
 use serde_json::{json, Value};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 const ARRAY_BUFFER: u32 = 34962;
@@ -34,38 +34,6 @@ pub enum GltfContainer {
     Glb,
     /// JSON glTF (`.gltf`) plus a `.bin` buffer file.
     Gltf,
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same directory and a
-/// rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .ok_or_else(|| Error::input(format!("{}: not a file path", path.display())))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let io = |p: &Path| {
-        let p = p.to_path_buf();
-        move |source| Error::Io { path: p, source }
-    };
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
-        f.write_all(bytes).map_err(io(&tmp))?;
-        f.sync_all().map_err(io(&tmp))?;
-        drop(f);
-        std::fs::rename(&tmp, path).map_err(io(path))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }
 
 /// Builds the glTF document and binary buffer for `levels` (finest first) with one

@@ -1,0 +1,328 @@
+//! Building an LOD set: detection once, one fine-to-coarse simplification pass with
+//! nested frozen sets, Metro error of every level against the original.
+//!
+//! Reference: Cretu & Payeur §III.D (levels between 1500 faces and F/2, ring size by
+//! face count); METHOD §6. Outline:
+//! 1. detect interest points once (neural gas, [`crate::detect`]);
+//! 2. vertex rings R_0 ⊆ R_1 ⊆ … around them once; F_n (faces touching R_{n−1}) for
+//!    every ring size is read off the same ring depths, so F_1 ⊆ F_2 ⊆ F_3;
+//! 3. face counts: given, or predicted from the mesh descriptor by a [`Predictor`];
+//!    ring sizes: given, or the paper's rule, lowered for a level whose frozen set would
+//!    take more than [`MAX_FROZEN_SHARE`] of its face budget (otherwise the budget
+//!    cannot be met);
+//! 4. one [`Simplifier`] frozen with LOD0's F_n runs to LOD0's count; after each
+//!    snapshot the faces of F_{n_i} \ F_{n_{i+1}} are released and the run continues to
+//!    the next, coarser count. Each level is therefore a simplification of the finer
+//!    one (a nested chain), and the frozen faces of level i are untouched since the
+//!    input;
+//! 5. Metro of each level against the original with one [`Reference`] (one BVH of the
+//!    original for all levels);
+//! 6. screen-coverage switch points from the measured error ([`screen_coverage`]).
+
+use super::descriptor::{self, Interest};
+use super::levels::{self, FaceRange, LevelSpec};
+use super::predictor::{FaceSource, Predictor};
+use crate::detect::{Detection, Detector, NgDetector, NgOptions};
+use crate::mesh::{vertex_rings, Topology};
+use crate::metro::{MetroOptions, MetroReport, Reference};
+use crate::simplify::{Simplified, Simplifier, SimplifyOptions};
+use crate::{Error, Mesh, Result};
+use serde::Serialize;
+use std::time::Instant;
+
+/// A level's frozen set may take at most this share of its face budget; larger rings
+/// are lowered until it fits.
+pub const MAX_FROZEN_SHARE: f64 = 0.8;
+
+/// Settings of [`build`].
+#[derive(Debug, Clone)]
+pub struct LodOptions {
+    /// Number of levels when counts are predicted (default 4).
+    pub levels: usize,
+    /// Explicit face counts, finest first (default: predicted).
+    pub faces: Option<Vec<usize>>,
+    /// Explicit ring sizes: one for all levels or one per level (default: the paper's
+    /// rule).
+    pub rings: Option<Vec<usize>>,
+    /// Neural gas settings (default: [`NgOptions::default`]).
+    pub detector: NgOptions,
+    /// Simplifier settings; the target is set per level.
+    pub simplify: SimplifyOptions,
+    /// Metro samples per direction (default: Metro's 10 × the larger face count).
+    pub metro_samples: Option<u64>,
+    /// Screen-coverage rule: switch to a level when its error covers at most this
+    /// many pixels (default 1)…
+    pub pixel_error: f64,
+    /// …on a screen this many pixels high (default 1080).
+    pub screen_height: f64,
+}
+
+impl Default for LodOptions {
+    fn default() -> Self {
+        LodOptions {
+            levels: 4,
+            faces: None,
+            rings: None,
+            detector: NgOptions::default(),
+            simplify: SimplifyOptions::default(),
+            metro_samples: None,
+            pixel_error: 1.0,
+            screen_height: 1080.0,
+        }
+    }
+}
+
+/// One built level.
+#[derive(Debug, Clone)]
+pub struct Level {
+    /// Face count asked for and ring used.
+    pub spec: LevelSpec,
+    /// The ring the rules asked for before the budget check lowered it.
+    pub ring_requested: usize,
+    /// The simplified mesh and its bookkeeping (face origins, frozen flags).
+    pub result: Simplified,
+    /// Number of frozen input faces (|F_n|) for this level.
+    pub frozen_faces: usize,
+    /// Metro error of this level against the original.
+    pub error: MetroReport,
+    /// Screen-height fraction below which the viewer switches to the next level.
+    pub screen_coverage: f64,
+    /// Seconds spent simplifying to this level (from the previous one).
+    pub simplify_seconds: f64,
+    /// Seconds spent measuring this level.
+    pub metro_seconds: f64,
+}
+
+/// Seconds per stage.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct Timings {
+    /// Interest-point detection.
+    pub detect: f64,
+    /// Descriptor and prediction.
+    pub predict: f64,
+    /// Simplification, all levels.
+    pub simplify: f64,
+    /// Metro, all levels.
+    pub metro: f64,
+    /// Everything.
+    pub total: f64,
+}
+
+/// A built LOD set, finest level first.
+#[derive(Debug, Clone)]
+pub struct LodSet {
+    /// The levels, LOD0 first.
+    pub levels: Vec<Level>,
+    /// The interest points used.
+    pub detection: Detection,
+    /// Where the face counts came from.
+    pub face_source: FaceSource,
+    /// The level range of the input.
+    pub range: FaceRange,
+    /// Time per stage.
+    pub timings: Timings,
+}
+
+/// Stages reported to the progress callback.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stage {
+    /// Detecting interest points.
+    Detect,
+    /// Simplifying towards level `level`; `done` in [0, 1] within the whole pass.
+    Simplify {
+        /// Level being built.
+        level: usize,
+        /// Fraction of the collapses of the whole pass done.
+        done: f64,
+    },
+    /// Measuring level `level`.
+    Measure {
+        /// Level being measured.
+        level: usize,
+    },
+}
+
+/// Builds the LOD set of `mesh`. `predictor` is used when no face counts are given.
+/// `progress` is called at stage changes and during simplification; returning false
+/// cancels with [`Error::Cancelled`].
+pub fn build(
+    mesh: &Mesh,
+    opts: &LodOptions,
+    predictor: &Predictor,
+    progress: &mut dyn FnMut(Stage) -> bool,
+) -> Result<LodSet> {
+    let t0 = Instant::now();
+    let input_faces = mesh.face_count();
+    let range = levels::level_range(input_faces)?;
+    if opts.levels == 0 {
+        return Err(Error::input("at least one level is needed"));
+    }
+    let topo = Topology::build(mesh)?;
+
+    // 1. Detection.
+    if !progress(Stage::Detect) {
+        return Err(Error::Cancelled);
+    }
+    let td = Instant::now();
+    let detection = NgDetector::new(opts.detector.clone()).detect(mesh)?;
+    let detect_seconds = td.elapsed().as_secs_f64();
+
+    // 2. Ring depths once (R_0..R_{max−1}).
+    let max_ring = 4usize.max(opts.rings.iter().flatten().copied().max().unwrap_or(0));
+    let depth = vertex_rings(&topo, &mesh.weld, &detection.vertices, max_ring.saturating_sub(1))?;
+    let face_ring = min_face_ring(&topo, &depth);
+    let frozen_count = |n: usize| face_ring.iter().filter(|&&r| r < n as u32).count();
+
+    // 3. Face counts and rings.
+    let tp = Instant::now();
+    let (faces, face_source) = match &opts.faces {
+        Some(f) => (f.clone(), FaceSource::Given),
+        None => {
+            let k = levels::fitting_levels(range, opts.levels);
+            let interest = Interest {
+                vertices: &detection.vertices,
+                nodes: detection.nodes.len().max(1),
+            };
+            let d = descriptor::describe(mesh, &topo, Some(interest))?;
+            predictor.predict(&d, range, k)?
+        }
+    };
+    let predict_seconds = tp.elapsed().as_secs_f64();
+    let mut specs = levels::specs(&faces, opts.rings.as_deref(), input_faces)?;
+    let requested: Vec<usize> = specs.iter().map(|s| s.ring).collect();
+    let mut cap = usize::MAX;
+    for s in &mut specs {
+        s.ring = s.ring.min(cap);
+        while s.ring > 0 && frozen_count(s.ring) as f64 > MAX_FROZEN_SHARE * s.faces as f64 {
+            s.ring -= 1;
+        }
+        cap = s.ring;
+    }
+    for (s, r) in specs.iter().zip(&requested) {
+        if s.ring != *r {
+            log::info!(
+                "level of {} faces: ring {} lowered to {} (frozen set over {:.0} % of the budget)",
+                s.faces,
+                r,
+                s.ring,
+                100.0 * MAX_FROZEN_SHARE
+            );
+        }
+    }
+
+    // 4. One simplification pass, fine to coarse.
+    let frozen0: Vec<bool> = face_ring.iter().map(|&r| r < specs[0].ring as u32).collect();
+    let mut simp = Simplifier::new(mesh, &frozen0, &opts.simplify)?;
+    let total_collapse = (input_faces - specs.last().unwrap().faces.min(input_faces)).max(1) as f64;
+    let reference = Reference::new(mesh)?;
+    let metro_opts = MetroOptions {
+        samples: opts.metro_samples,
+        ..MetroOptions::default()
+    };
+    let mut built: Vec<Level> = Vec::with_capacity(specs.len());
+    let (mut simplify_total, mut metro_total) = (0.0, 0.0);
+    for (i, spec) in specs.iter().enumerate() {
+        let ts = Instant::now();
+        let mut cancelled = false;
+        simp.run_to(spec.faces, &mut |p| {
+            let done = (input_faces - p.faces.min(input_faces)) as f64 / total_collapse;
+            cancelled = !progress(Stage::Simplify { level: i, done });
+            !cancelled
+        })?;
+        let result = simp.snapshot();
+        let simplify_seconds = ts.elapsed().as_secs_f64();
+        if let Some(next) = specs.get(i + 1) {
+            let release: Vec<u32> = (0..input_faces as u32)
+                .filter(|&f| {
+                    let r = face_ring[f as usize];
+                    r < spec.ring as u32 && r >= next.ring as u32
+                })
+                .collect();
+            simp.unfreeze(&release)?;
+        }
+        if !progress(Stage::Measure { level: i }) {
+            return Err(Error::Cancelled);
+        }
+        let tm = Instant::now();
+        let error = reference.compare(&result.mesh, &metro_opts)?;
+        let metro_seconds = tm.elapsed().as_secs_f64();
+        simplify_total += simplify_seconds;
+        metro_total += metro_seconds;
+        built.push(Level {
+            spec: *spec,
+            ring_requested: requested[i],
+            frozen_faces: frozen_count(spec.ring),
+            result,
+            error,
+            screen_coverage: 0.0,
+            simplify_seconds,
+            metro_seconds,
+        });
+    }
+
+    // 5. Switch points.
+    let errs: Vec<f64> = built.iter().map(|l| l.error.relative.hausdorff).collect();
+    for (l, c) in built.iter_mut().zip(screen_coverage(&errs, opts.pixel_error, opts.screen_height)) {
+        l.screen_coverage = c;
+    }
+    Ok(LodSet {
+        levels: built,
+        detection,
+        face_source,
+        range,
+        timings: Timings {
+            detect: detect_seconds,
+            predict: predict_seconds,
+            simplify: simplify_total,
+            metro: metro_total,
+            total: t0.elapsed().as_secs_f64(),
+        },
+    })
+}
+
+/// For every face, the smallest ring depth among its vertices (`u32::MAX` when none
+/// is within the computed rings): the face is in F_n exactly when this is below n.
+pub fn min_face_ring(topo: &Topology, depth: &[Option<u32>]) -> Vec<u32> {
+    topo.faces
+        .iter()
+        .map(|f| f.iter().filter_map(|&v| depth[v as usize]).min().unwrap_or(u32::MAX))
+        .collect()
+}
+
+/// Screen-coverage switch points from relative errors (finest first).
+///
+/// An object whose bounding-box diagonal spans a fraction c of a screen H pixels high
+/// shows an error of e·diag as e·c·H pixels. Level i+1 is good enough once that is at
+/// most `pixel_error`, i.e. for c ≤ pixel_error / (e_{i+1}·H): that is level i's
+/// switch point. The last level's value is 0 (never culled). Values are clamped to
+/// [0, 1] and made non-increasing.
+pub fn screen_coverage(rel_errors: &[f64], pixel_error: f64, screen_height: f64) -> Vec<f64> {
+    let k = rel_errors.len();
+    let mut out = vec![0.0; k];
+    for i in 0..k.saturating_sub(1) {
+        let e = rel_errors[i + 1];
+        out[i] = if e > 0.0 { (pixel_error / (e * screen_height)).min(1.0) } else { 1.0 };
+    }
+    for i in 1..k {
+        out[i] = out[i].min(out[i - 1]);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coverage_from_errors() {
+        // e = 1/1080 of the diagonal covers one pixel at full screen height: switch at 1.
+        let c = screen_coverage(&[0.0001, 1.0 / 1080.0, 0.01, 0.02], 1.0, 1080.0);
+        assert_eq!(c[0], 1.0);
+        assert!((c[1] - 1.0 / 10.8).abs() < 1e-15);
+        assert!((c[2] - 1.0 / 21.6).abs() < 1e-15);
+        assert_eq!(c[3], 0.0);
+        // Non-monotone errors still give non-increasing switch points.
+        let c = screen_coverage(&[0.0, 0.02, 0.01, 0.03], 1.0, 100.0);
+        assert_eq!(c, vec![0.5, 0.5, 1.0 / 3.0, 0.0]);
+    }
+}

@@ -1,0 +1,275 @@
+//! The LOD set's manifest (`NAME.lod.json`) and writing a whole set to a folder.
+//!
+//! The manifest lists the levels finest first, each with its face count, ring size,
+//! frozen faces and Metro error (forward and backward mean, RMS and max, absolute and
+//! relative to the original's bounding-box diagonal) and its screen-coverage switch
+//! point, plus the settings, the tool version and the SHA-256 of the input that
+//! produced it, and the files written. It is written last, so a manifest present
+//! means all files it names were written.
+
+use super::builder::{LodSet, Timings};
+use super::export::{self, GltfContainer};
+use super::predictor::FaceSource;
+use crate::mesh::io::{self, write_atomic, Format};
+use crate::metro::Distances;
+use crate::{Error, Mesh, Result};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::path::Path;
+
+/// Value of [`Manifest::format`].
+pub const MANIFEST_FORMAT: &str = "densify-lod-manifest";
+
+/// Output container of an LOD set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OutputFormat {
+    /// One binary glTF with every level.
+    Glb,
+    /// One JSON glTF (+ `.bin`) with every level.
+    Gltf,
+    /// One OBJ per level, `NAME_LOD0.obj` …
+    Obj,
+}
+
+impl OutputFormat {
+    /// Parses `glb`, `gltf`, `obj`.
+    pub fn parse(s: &str) -> Result<OutputFormat> {
+        match s.to_ascii_lowercase().as_str() {
+            "glb" => Ok(OutputFormat::Glb),
+            "gltf" => Ok(OutputFormat::Gltf),
+            "obj" => Ok(OutputFormat::Obj),
+            _ => Err(Error::input(format!("unknown output format {s:?} (use glb, gltf or obj)"))),
+        }
+    }
+}
+
+/// The tool that wrote a manifest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Tool {
+    /// "densify".
+    pub name: String,
+    /// Crate version.
+    pub version: String,
+}
+
+/// What the set was built from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Input {
+    /// File name (or "sample:bunny" for the embedded mesh).
+    pub name: String,
+    /// Faces of the input.
+    pub faces: usize,
+    /// Vertices of the input.
+    pub vertices: usize,
+    /// "sha256:" + hex digest of the input file's bytes.
+    pub content_hash: String,
+}
+
+/// Errors in one unit, both directions.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ErrorPair {
+    /// Original → level.
+    pub forward: Distances,
+    /// Level → original.
+    pub backward: Distances,
+    /// max(forward.max, backward.max).
+    pub hausdorff: f64,
+}
+
+/// Metro error of a level.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LevelError {
+    /// In model units.
+    pub absolute: ErrorPair,
+    /// Divided by the original's bounding-box diagonal.
+    pub relative: ErrorPair,
+    /// That diagonal.
+    pub bbox_diagonal: f64,
+    /// Samples per direction.
+    pub samples: u64,
+}
+
+/// One level of the manifest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LevelEntry {
+    /// Level index, 0 = finest.
+    pub level: usize,
+    /// Faces of the level.
+    pub faces: usize,
+    /// Face count asked for.
+    pub target_faces: usize,
+    /// Vertices of the level.
+    pub vertices: usize,
+    /// Ring size n of the frozen set.
+    pub ring: usize,
+    /// Ring the rules asked for before the budget check.
+    pub ring_requested: usize,
+    /// Frozen faces (|F_n| of the input, all present unchanged in the level).
+    pub frozen_faces: usize,
+    /// Metro error against the original.
+    pub error: LevelError,
+    /// Screen-height fraction below which the next coarser level takes over.
+    pub screen_coverage: f64,
+    /// File holding the level (for glTF: the file holding all levels).
+    pub file: String,
+    /// Seconds to simplify to this level from the previous one.
+    pub simplify_seconds: f64,
+    /// Seconds to measure it.
+    pub metro_seconds: f64,
+}
+
+/// The manifest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// Always [`MANIFEST_FORMAT`].
+    pub format: String,
+    /// Format version, 1.
+    pub version: u32,
+    /// The tool.
+    pub tool: Tool,
+    /// The input.
+    pub input: Input,
+    /// Settings that produced the set.
+    pub settings: serde_json::Value,
+    /// Where the face counts came from.
+    pub face_counts: serde_json::Value,
+    /// Interest points detected.
+    pub interest_points: usize,
+    /// Detector and its parameters.
+    pub detector: serde_json::Value,
+    /// Levels, finest first.
+    pub levels: Vec<LevelEntry>,
+    /// Files written (relative to the manifest's folder), manifest excluded.
+    pub files: Vec<String>,
+    /// Seconds per stage.
+    pub timings: serde_json::Value,
+}
+
+/// "sha256:" + hex digest of `bytes`.
+pub fn content_hash(bytes: &[u8]) -> String {
+    let d = Sha256::digest(bytes);
+    let mut s = String::from("sha256:");
+    for b in d {
+        s.push_str(&format!("{b:02x}"));
+    }
+    s
+}
+
+/// Writes the levels in `format` and the manifest into `dir` (created if missing).
+/// Returns the manifest.
+pub fn write_set(
+    set: &LodSet,
+    dir: &Path,
+    name: &str,
+    format: OutputFormat,
+    input: Input,
+    settings: serde_json::Value,
+) -> Result<Manifest> {
+    if name.is_empty() || name.contains(['/', '\\']) {
+        return Err(Error::input(format!("bad output name {name:?}")));
+    }
+    std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.to_path_buf(), source })?;
+    let meshes: Vec<&Mesh> = set.levels.iter().map(|l| &l.result.mesh).collect();
+    let coverage: Vec<f64> = set.levels.iter().map(|l| l.screen_coverage).collect();
+    let rel = |p: &Path| p.file_name().unwrap().to_string_lossy().into_owned();
+    let (files, level_files): (Vec<String>, Vec<String>) = match format {
+        OutputFormat::Glb | OutputFormat::Gltf => {
+            let (ext, c) = if format == OutputFormat::Glb {
+                ("glb", GltfContainer::Glb)
+            } else {
+                ("gltf", GltfContainer::Gltf)
+            };
+            let path = dir.join(format!("{name}.{ext}"));
+            let owned: Vec<Mesh> = meshes.iter().map(|m| (*m).clone()).collect();
+            let written = export::write_gltf(&path, c, name, &owned, &coverage)?;
+            let files: Vec<String> = written.iter().map(|p| rel(p)).collect();
+            (files, vec![rel(&path); meshes.len()])
+        }
+        OutputFormat::Obj => {
+            let mut files = Vec::new();
+            for (i, m) in meshes.iter().enumerate() {
+                let path = dir.join(format!("{name}_LOD{i}.obj"));
+                io::write_as(&path, m, Format::Obj)?;
+                files.push(rel(&path));
+            }
+            (files.clone(), files)
+        }
+    };
+    let levels = set
+        .levels
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let e = &l.error;
+            LevelEntry {
+                level: i,
+                faces: l.result.mesh.face_count(),
+                target_faces: l.spec.faces,
+                vertices: l.result.mesh.vertex_count(),
+                ring: l.spec.ring,
+                ring_requested: l.ring_requested,
+                frozen_faces: l.frozen_faces,
+                error: LevelError {
+                    absolute: ErrorPair { forward: e.forward, backward: e.backward, hausdorff: e.hausdorff },
+                    relative: ErrorPair {
+                        forward: e.relative.forward,
+                        backward: e.relative.backward,
+                        hausdorff: e.relative.hausdorff,
+                    },
+                    bbox_diagonal: e.bbox_diagonal,
+                    samples: e.samples.forward,
+                },
+                screen_coverage: l.screen_coverage,
+                file: level_files[i].clone(),
+                simplify_seconds: l.simplify_seconds,
+                metro_seconds: l.metro_seconds,
+            }
+        })
+        .collect();
+    let manifest = Manifest {
+        format: MANIFEST_FORMAT.into(),
+        version: 1,
+        tool: Tool { name: "densify".into(), version: env!("CARGO_PKG_VERSION").into() },
+        input,
+        settings,
+        face_counts: serde_json::to_value(&set.face_source).unwrap_or_default(),
+        interest_points: set.detection.vertices.len(),
+        detector: serde_json::json!({ "name": set.detection.detector, "params": set.detection.params }),
+        levels,
+        files,
+        timings: timings_json(&set.timings),
+    };
+    let text = serde_json::to_vec_pretty(&manifest).expect("manifest serialises");
+    write_atomic(&dir.join(format!("{name}.lod.json")), &text)?;
+    Ok(manifest)
+}
+
+fn timings_json(t: &Timings) -> serde_json::Value {
+    serde_json::to_value(t).unwrap_or_default()
+}
+
+/// Face source as JSON (for settings records).
+pub fn face_source_json(f: &FaceSource) -> serde_json::Value {
+    serde_json::to_value(f).unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sha256_of_known_strings() {
+        // FIPS 180-2 test vector.
+        assert_eq!(
+            content_hash(b"abc"),
+            "sha256:ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+    }
+
+    #[test]
+    fn formats_parse() {
+        assert_eq!(OutputFormat::parse("GLB").unwrap(), OutputFormat::Glb);
+        assert!(OutputFormat::parse("fbx").is_err());
+    }
+}

@@ -22,6 +22,7 @@
 pub mod capi;
 pub mod detect;
 pub mod error;
+pub mod lod;
 pub mod ipbench;
 pub mod mesh;
 pub mod metro;

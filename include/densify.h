@@ -201,6 +201,11 @@ typedef struct densify_detection densify_detection;
 typedef struct densify_frozen densify_frozen;
 
 /**
+ * A built LOD set: the levels (finest first), their errors and the interest points.
+ */
+typedef struct densify_lod_set densify_lod_set;
+
+/**
  * An indexed triangle mesh owned by the library. Create it with
  * `densify_mesh_new` (or a loader), free it with `densify_mesh_free`.
  *
@@ -261,6 +266,121 @@ typedef struct densify_detect_options {
      */
     size_t random_count;
 } densify_detect_options;
+
+/**
+ * Progress callback of long calls. `fraction` rises from 0 to 1; return `true` to
+ * continue and `false` to cancel, which makes the call return
+ * `DENSIFY_ERROR_CANCELLED` (outputs untouched). Called on the calling thread. It
+ * must not unwind (C++ exceptions, longjmp) through the library.
+ */
+typedef bool (*densify_progress_fn)(void *user_data, double fraction);
+
+/**
+ * Options of `densify_lod_build`. Start from `densify_lod_options_default()`.
+ */
+typedef struct densify_lod_options {
+    /**
+     * `sizeof(densify_lod_options)`.
+     */
+    size_t size;
+    /**
+     * Number of levels when the face counts are predicted. Default: 4.
+     */
+    size_t level_count;
+    /**
+     * Explicit face counts, finest first and strictly decreasing, or NULL (the
+     * default) to predict them from the mesh with the embedded model.
+     */
+    const size_t *face_counts;
+    /**
+     * Number of entries of `face_counts`.
+     */
+    size_t face_counts_len;
+    /**
+     * Ring size n of the frozen set F_n for every level; 0 (the default) uses the
+     * paper's rule per level (lowered when the frozen set would not fit the budget).
+     */
+    uint32_t rings;
+    /**
+     * Seed of the neural gas. Default: 0.
+     */
+    uint64_t seed;
+    /**
+     * Neural gas nodes. Default: 1500.
+     */
+    size_t nodes;
+    /**
+     * Only collapse edges with both ends free. Default: false.
+     */
+    bool strict_freeze;
+    /**
+     * Metro samples per direction; 0 (the default) means 10 x the larger face count.
+     */
+    uint64_t metro_samples;
+    /**
+     * Screen-coverage rule: a level is used while its error covers at most this many
+     * pixels. Default: 1.
+     */
+    double pixel_error;
+    /**
+     * ... on a screen this many pixels high. Default: 1080.
+     */
+    double screen_height;
+    /**
+     * Progress callback (may cancel), or NULL (the default).
+     */
+    densify_progress_fn progress;
+    /**
+     * Passed to `progress`. Default: NULL.
+     */
+    void *progress_user_data;
+} densify_lod_options;
+
+/**
+ * One level of a LOD set, filled by `densify_lod_set_level`. Set `size`.
+ */
+typedef struct densify_lod_level {
+    /**
+     * `sizeof(densify_lod_level)`, set by the caller.
+     */
+    size_t size;
+    /**
+     * Face budget of the level.
+     */
+    size_t target_faces;
+    /**
+     * Faces of the level.
+     */
+    size_t faces;
+    /**
+     * Ring size n of its frozen set F_n.
+     */
+    uint32_t ring;
+    /**
+     * Frozen input faces |F_n| (kept bit-identical in this level).
+     */
+    size_t frozen_faces;
+    /**
+     * Metro Hausdorff distance to the original (mesh units).
+     */
+    double hausdorff;
+    /**
+     * Mean distance original -> level.
+     */
+    double mean;
+    /**
+     * RMS distance original -> level.
+     */
+    double rms;
+    /**
+     * Bounding-box diagonal of the original (the unit of relative errors).
+     */
+    double bbox_diagonal;
+    /**
+     * Screen-height fraction below which a viewer switches to the next level.
+     */
+    double screen_coverage;
+} densify_lod_level;
 
 /**
  * Describes caller-owned vertex and index buffers for `densify_mesh_new`. Start from
@@ -527,14 +647,6 @@ typedef struct densify_metro_result {
 } densify_metro_result;
 
 /**
- * Progress callback of long calls. `fraction` rises from 0 to 1; return `true` to
- * continue and `false` to cancel, which makes the call return
- * `DENSIFY_ERROR_CANCELLED` (outputs untouched). Called on the calling thread. It
- * must not unwind (C++ exceptions, longjmp) through the library.
- */
-typedef bool (*densify_progress_fn)(void *user_data, double fraction);
-
-/**
  * Options of `densify_simplify`. Start from `densify_simplify_options_default()`.
  */
 typedef struct densify_simplify_options {
@@ -737,6 +849,80 @@ size_t densify_frozen_count(const struct densify_frozen *frozen);
  * `frozen` must be NULL or a set not freed before.
  */
 void densify_frozen_free(struct densify_frozen *frozen);
+
+/**
+ * A `densify_lod_options` with every field at its default and `size` set.
+ */
+struct densify_lod_options densify_lod_options_default(void);
+
+/**
+ * Builds the LOD set of `mesh`: neural gas interest points once, nested frozen
+ * n-ring sets, one fine-to-coarse simplification pass, Metro error of every level
+ * against the original. `options` may be NULL for the defaults (4 predicted levels).
+ *
+ * The progress fraction covers detection (first 10 %), simplification (to 90 %) and
+ * measuring; returning false cancels with `DENSIFY_ERROR_CANCELLED`.
+ *
+ * # Safety
+ * `mesh` must be NULL or live; `options` NULL or readable for `options->size` bytes
+ * (its `face_counts` for `face_counts_len` entries, its callback callable with its
+ * data during the call); `out` NULL or writable.
+ */
+enum densify_status densify_lod_build(const struct densify_mesh *mesh, const struct densify_lod_options *options, struct densify_lod_set **out);
+
+/**
+ * Number of levels; 0 for NULL.
+ *
+ * # Safety
+ * `set` must be NULL or live.
+ */
+size_t densify_lod_set_level_count(const struct densify_lod_set *set);
+
+/**
+ * The mesh of level `level` (0 = finest), owned by the set and valid until it is
+ * freed; NULL if `set` is NULL or `level` is out of range. Read its buffers with
+ * `densify_mesh_buffer` / `densify_mesh_indices`.
+ *
+ * # Safety
+ * `set` must be NULL or live.
+ */
+const struct densify_mesh *densify_lod_set_level_mesh(const struct densify_lod_set *set, size_t level);
+
+/**
+ * Fills `*out` (first `out->size` bytes) with level `level`'s counts and errors.
+ * `DENSIFY_ERROR_INVALID_ARGUMENT` if `level` is out of range.
+ *
+ * # Safety
+ * `set` must be NULL or live; `out` NULL or writable for `out->size` bytes.
+ */
+enum densify_status densify_lod_set_level(const struct densify_lod_set *set, size_t level, struct densify_lod_level *out);
+
+/**
+ * The interest points the set was built around, owned by the set (read them with
+ * `densify_detection_vertices` / `_points`; do not free). NULL for NULL.
+ *
+ * # Safety
+ * `set` must be NULL or live.
+ */
+const struct densify_detection *densify_lod_set_detection(const struct densify_lod_set *set);
+
+/**
+ * Writes all levels into one glTF file (`.glb`, or `.gltf` with a `.bin` beside it)
+ * as an `MSFT_lod` chain with screen-coverage switch points, atomically. Write single
+ * levels with `densify_mesh_save(densify_lod_set_level_mesh(set, i), path)`.
+ *
+ * # Safety
+ * `set` must be NULL or live; `path` NULL or a NUL-terminated string.
+ */
+enum densify_status densify_lod_set_save_gltf(const struct densify_lod_set *set, const char *path);
+
+/**
+ * Frees a LOD set and everything it owns. NULL is a no-op.
+ *
+ * # Safety
+ * `set` must be NULL or a set not freed before.
+ */
+void densify_lod_set_free(struct densify_lod_set *set);
 
 /**
  * A `densify_mesh_desc` with every field at its default and `size` set.

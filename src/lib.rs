@@ -22,8 +22,8 @@
 pub mod capi;
 pub mod detect;
 pub mod error;
-pub mod lod;
 pub mod ipbench;
+pub mod lod;
 pub mod mesh;
 pub mod metro;
 pub mod sample;

@@ -7,7 +7,9 @@
  * NODES is the neural gas size (default 100), RINGS the frozen ring depth (default 1).
  *
  * Writes OUT_DIR/lod0.obj (the input) and OUT_DIR/lod1.obj ... with 50 %, 25 %,
- * 12.5 % and 6.25 % of the input faces. Exit status 0 on success, 1 on any error
+ * 12.5 % and 6.25 % of the input faces. Then builds the library's LOD set (face
+ * counts predicted, nested frozen rings, Metro per level) and writes it as one glTF
+ * file with an MSFT_lod chain, OUT_DIR/lods.glb. Exit status 0 on success, 1 on any error
  * (the library's message is printed). Every handle is freed on every path. */
 #include <densify.h>
 
@@ -107,6 +109,37 @@ int main(int argc, char **argv) {
                stats.faces_out, stats.frozen_faces, 100.0 * err.hausdorff / err.bbox_diagonal, path);
         densify_simplified_free(s);
     }
+
+    /* The LOD builder does all of the above in one pass, with predicted face counts. */
+    densify_lod_options lopt = densify_lod_options_default();
+    lopt.seed = 1;
+    lopt.nodes = dopt.nodes;
+    densify_lod_set *set = NULL;
+    if ((st = densify_lod_build(mesh, &lopt, &set)) != DENSIFY_OK) {
+        fail("LOD build", st);
+        goto done;
+    }
+    printf("LOD set: %zu levels\n", densify_lod_set_level_count(set));
+    for (size_t i = 0; i < densify_lod_set_level_count(set); i++) {
+        densify_lod_level lv;
+        lv.size = sizeof lv;
+        if ((st = densify_lod_set_level(set, i, &lv)) != DENSIFY_OK) {
+            fail("LOD level", st);
+            densify_lod_set_free(set);
+            goto done;
+        }
+        printf("  LOD%zu: %zu faces (target %zu, ring %u, %zu frozen), Hausdorff %.3g%%, coverage %.3f\n", i,
+               lv.faces, lv.target_faces, lv.ring, lv.frozen_faces, 100.0 * lv.hausdorff / lv.bbox_diagonal,
+               lv.screen_coverage);
+    }
+    snprintf(path, sizeof path, "%s/lods.glb", dir);
+    st = densify_lod_set_save_gltf(set, path);
+    densify_lod_set_free(set);
+    if (st != DENSIFY_OK) {
+        fail("LOD save", st);
+        goto done;
+    }
+    printf("wrote %s\n", path);
     rc = 0;
 done:
     densify_frozen_free(frozen);

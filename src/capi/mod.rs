@@ -27,12 +27,14 @@
 
 pub mod detect;
 mod ffi;
+pub mod lod;
 pub mod mesh;
 pub mod metro;
 pub mod simplify;
 pub mod status;
 
 pub use detect::*;
+pub use lod::*;
 pub use mesh::*;
 pub use metro::*;
 pub use simplify::*;

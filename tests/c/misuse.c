@@ -617,6 +617,76 @@ static void test_simplify_and_metro(void) {
     densify_mesh_free(m);
 }
 
+static bool cancel_always(void *user, double fraction) {
+    (void)user;
+    (void)fraction;
+    return false;
+}
+
+static void test_lod(const char *tmpdir) {
+    densify_mesh *m = grid(60, 1); /* 6962 faces */
+    densify_lod_set *set = (densify_lod_set *)SENTINEL;
+    densify_lod_options o = densify_lod_options_default();
+    CHECK(o.size == sizeof o && o.level_count == 4 && o.face_counts == NULL && o.rings == 0);
+    CHECK_FAIL(densify_lod_build(NULL, &o, &set), DENSIFY_ERROR_NULL_POINTER, "`mesh`");
+    CHECK_FAIL(densify_lod_build(m, &o, NULL), DENSIFY_ERROR_NULL_POINTER, "`out`");
+    o.face_counts_len = 2;
+    CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_NULL_POINTER, "face_counts");
+    size_t rising[2] = {2000, 3000};
+    o.face_counts = rising;
+    o.nodes = 30;
+    CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_INVALID_ARGUMENT, "decreasing");
+    o = densify_lod_options_default();
+    o.level_count = 0;
+    CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_INVALID_ARGUMENT, "level_count");
+    o = densify_lod_options_default();
+    o.nodes = 30;
+    o.progress = cancel_always;
+    CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_CANCELLED, "cancel");
+    CHECK(set == (densify_lod_set *)SENTINEL);
+
+    /* Explicit counts, fixed ring 1. */
+    size_t counts[3] = {3000, 2000, 1200};
+    o = densify_lod_options_default();
+    o.nodes = 30;
+    o.seed = 2;
+    o.face_counts = counts;
+    o.face_counts_len = 3;
+    o.rings = 1;
+    CHECK(densify_lod_build(m, &o, &set) == DENSIFY_OK);
+    CHECK(densify_lod_set_level_count(set) == 3);
+    for (size_t i = 0; i < 3; i++) {
+        densify_lod_level lv;
+        lv.size = sizeof lv;
+        CHECK(densify_lod_set_level(set, i, &lv) == DENSIFY_OK);
+        CHECK(lv.target_faces == counts[i] && lv.faces <= counts[i] && lv.faces + 2 >= counts[i]);
+        CHECK(lv.ring == 1 && lv.frozen_faces > 0);
+        CHECK(lv.hausdorff >= 0 && lv.bbox_diagonal > 0);
+        CHECK(densify_mesh_face_count(densify_lod_set_level_mesh(set, i)) == lv.faces);
+    }
+    densify_lod_level lv;
+    lv.size = sizeof lv;
+    CHECK_FAIL(densify_lod_set_level(set, 3, &lv), DENSIFY_ERROR_INVALID_ARGUMENT, "level 3");
+    CHECK_FAIL(densify_lod_set_level(NULL, 0, &lv), DENSIFY_ERROR_NULL_POINTER, "set");
+    CHECK(densify_lod_set_level_mesh(set, 3) == NULL);
+    CHECK(densify_lod_set_level_mesh(NULL, 0) == NULL);
+    CHECK(densify_lod_set_level_count(NULL) == 0);
+    CHECK(densify_detection_count(densify_lod_set_detection(set)) > 0);
+    CHECK(densify_lod_set_detection(NULL) == NULL);
+    char path[1024];
+    snprintf(path, sizeof path, "%s/lods.obj", tmpdir);
+    CHECK_FAIL(densify_lod_set_save_gltf(set, path), DENSIFY_ERROR_INVALID_ARGUMENT, ".glb");
+    CHECK_FAIL(densify_lod_set_save_gltf(set, NULL), DENSIFY_ERROR_NULL_POINTER, "path");
+    snprintf(path, sizeof path, "%s/lods.glb", tmpdir);
+    CHECK(densify_lod_set_save_gltf(set, path) == DENSIFY_OK);
+    densify_mesh *back = NULL;
+    CHECK(densify_mesh_load(path, &back) == DENSIFY_OK);
+    densify_mesh_free(back);
+    densify_lod_set_free(set);
+    densify_lod_set_free(NULL);
+    densify_mesh_free(m);
+}
+
 int main(int argc, char **argv) {
     const char *tmpdir = argc > 1 ? argv[1] : "/tmp";
     test_status_names();
@@ -627,6 +697,7 @@ int main(int argc, char **argv) {
     test_files(tmpdir);
     test_detect_and_frozen();
     test_simplify_and_metro();
+    test_lod(tmpdir);
     test_threads();
     printf("misuse: %d passed, %d failed\n", passed, failed);
     return failed != 0;

@@ -2,7 +2,9 @@
 // exceptions carrying the status, views of library-owned buffers.
 #include "check.hpp"
 
-#ifndef WRAPPER_TESTS_NAME
+#ifdef WRAPPER_TESTS_STATIC
+#define WRAPPER_TESTS_NAME "wrapper_tests (static library)"
+#else
 #define WRAPPER_TESTS_NAME "wrapper_tests"
 #endif
 #include "densify.hpp"

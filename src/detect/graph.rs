@@ -49,7 +49,7 @@ pub fn chl_edges(nodes: &[[f32; 3]], samples: &[[f32; 3]]) -> Vec<[u32; 2]> {
         return Vec::new();
     }
     let tree: ImmutableKdTree<f32, u32, 3, 32> = ImmutableKdTree::new_from_slice(nodes);
-    let qty = NonZeroUsize::new(3.min(nodes.len())).expect("non-zero");
+    let qty = NonZeroUsize::new(2).expect("non-zero");
     let mut edges = Vec::with_capacity(samples.len());
     for s in samples {
         let mut nn = tree.nearest_n::<SquaredEuclidean>(s, qty);
@@ -139,15 +139,15 @@ fn principal_axes(pts: &[[f32; 3]]) -> ([f64; 3], [[f64; 3]; 2]) {
             let t = if theta == 0.0 { 1.0 } else { t };
             let cs = 1.0 / (t * t + 1.0).sqrt();
             let sn = t * cs;
-            for k in 0..3 {
-                let (a, b) = (c[k][p], c[k][q]);
-                c[k][p] = cs * a - sn * b;
-                c[k][q] = sn * a + cs * b;
+            for row in c.iter_mut() {
+                let (a, b) = (row[p], row[q]);
+                row[p] = cs * a - sn * b;
+                row[q] = sn * a + cs * b;
             }
+            let (rp, rq) = (c[p], c[q]);
             for k in 0..3 {
-                let (a, b) = (c[p][k], c[q][k]);
-                c[p][k] = cs * a - sn * b;
-                c[q][k] = sn * a + cs * b;
+                c[p][k] = cs * rp[k] - sn * rq[k];
+                c[q][k] = sn * rp[k] + cs * rq[k];
             }
             for row in v.iter_mut() {
                 let (a, b) = (row[p], row[q]);
@@ -206,6 +206,76 @@ pub fn interest_nodes(
     (picked, tau)
 }
 
+/// How interest nodes become output points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Output {
+    /// Every interest node (the paper's).
+    Nodes,
+    /// One node per dense region: the connected components of the interest nodes joined by
+    /// their short edges, each represented by its node of smallest mean edge length.
+    Clusters,
+}
+
+/// One representative per connected component of the subgraph of `interest` nodes and the
+/// edges of length ≤ `tau` between them: the member with the smallest mean length of its
+/// edges in `edges` (ties by index). Returned ascending.
+pub fn cluster_representatives(
+    nodes: &[[f32; 3]],
+    edges: &[[u32; 2]],
+    interest: &[u32],
+    tau: f64,
+) -> Vec<u32> {
+    let n = nodes.len();
+    let len = |e: &[u32; 2]| {
+        let (a, b) = (nodes[e[0] as usize], nodes[e[1] as usize]);
+        (0..3)
+            .map(|k| (a[k] as f64 - b[k] as f64).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let mut is_int = vec![false; n];
+    for &i in interest {
+        is_int[i as usize] = true;
+    }
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    fn find(p: &mut [u32], mut x: u32) -> u32 {
+        while p[x as usize] != x {
+            p[x as usize] = p[p[x as usize] as usize];
+            x = p[x as usize];
+        }
+        x
+    }
+    let mut sum = vec![0f64; n];
+    let mut deg = vec![0u32; n];
+    for e in edges {
+        let l = len(e);
+        for &v in e {
+            sum[v as usize] += l;
+            deg[v as usize] += 1;
+        }
+        if l <= tau && is_int[e[0] as usize] && is_int[e[1] as usize] {
+            let (a, b) = (find(&mut parent, e[0]), find(&mut parent, e[1]));
+            if a != b {
+                parent[a.max(b) as usize] = a.min(b);
+            }
+        }
+    }
+    // Best member per root.
+    let mut best: Vec<Option<(f64, u32)>> = vec![None; n];
+    for &i in interest {
+        let r = find(&mut parent, i) as usize;
+        let m = sum[i as usize] / deg[i as usize].max(1) as f64;
+        match best[r] {
+            Some((bm, _)) if bm <= m => {}
+            _ => best[r] = Some((m, i)),
+        }
+    }
+    let mut out: Vec<u32> = best.iter().flatten().map(|&(_, i)| i).collect();
+    out.sort_unstable();
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -238,6 +308,45 @@ mod tests {
         assert_eq!(r1, vec![0, 1, 2]);
         let (r2, _) = interest_nodes(&nodes, &edges, InterestRule::R2);
         assert_eq!(r2, vec![0, 1]);
+    }
+
+    #[test]
+    fn clusters_keep_the_densest_node_of_each_region() {
+        // Two tight pairs far apart, joined by a long edge: tau = (1 + 1 + 8) / 3.
+        let nodes = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [9.0, 0.0, 0.0],
+            [10.0, 0.0, 0.0],
+        ];
+        let edges = [[0, 1], [1, 2], [2, 3]];
+        let (int, tau) = interest_nodes(&nodes, &edges, InterestRule::R1);
+        assert_eq!(int, vec![0, 1, 2, 3]);
+        // Node 0 (mean 1) beats node 1 (mean 4.5); node 3 (mean 1) beats node 2.
+        assert_eq!(
+            cluster_representatives(&nodes, &edges, &int, tau),
+            vec![0, 3]
+        );
+    }
+
+    #[test]
+    fn principal_plane_of_a_tilted_grid() {
+        // Points on the plane z = x + y: the normal (1, 1, -1)/√3 is orthogonal to both
+        // leading axes.
+        let pts: Vec<[f32; 3]> = (0..100)
+            .map(|i| {
+                let (x, y) = ((i % 10) as f32, (i / 10) as f32 * 0.5);
+                [x, y, x + y]
+            })
+            .collect();
+        let (_, axes) = principal_axes(&pts);
+        let nrm = [1.0, 1.0, -1.0].map(|v: f64| v / 3f64.sqrt());
+        for a in axes {
+            let dot: f64 = (0..3).map(|k| a[k] * nrm[k]).sum();
+            let len: f64 = (0..3).map(|k| a[k] * a[k]).sum();
+            assert!(dot.abs() < 1e-9, "{a:?}");
+            assert!((len - 1.0).abs() < 1e-9);
+        }
     }
 
     #[test]

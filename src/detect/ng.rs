@@ -30,7 +30,7 @@
 //! Everything is single-threaded and seeded (ChaCha8), so a seed gives bit-identical
 //! results on any machine thread count.
 
-use super::graph::{self, InterestRule, Tessellation};
+use super::graph::{self, InterestRule, Output, Tessellation};
 use super::sampling::{self, below, SparseCloud};
 use super::{candidate_vertices, map, Detection, Detector};
 use crate::{Error, Mesh, Result};
@@ -107,7 +107,9 @@ pub fn train(data: &[[f32; 3]], p: &GasParams) -> Result<Vec<[f64; 3]>> {
     let mut xs: Vec<f32> = w.iter().map(|q| q[0] as f32).collect();
     let mut ys: Vec<f32> = w.iter().map(|q| q[1] as f32).collect();
     let mut zs: Vec<f32> = w.iter().map(|q| q[2] as f32).collect();
+    let mut bits = vec![0u32; n];
     let mut keys = vec![0u64; n];
+    let mut sub = Vec::with_capacity(n / STRIDE + 1);
     let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
     let ln_eps = (p.eps_f / p.eps_i).ln();
     let ln_lam = (p.lambda_f / p.lambda_i).ln();
@@ -122,18 +124,13 @@ pub fn train(data: &[[f32; 3]], p: &GasParams) -> Result<Vec<[f64; 3]>> {
         let eps = p.eps_i * (ln_eps * frac).exp();
         let lam = p.lambda_i * (ln_lam * frac).exp();
         let x = data[below(&mut rng, data.len())];
-        rank_keys(&xs, &ys, &zs, x, &mut keys);
+        distance_bits(&xs, &ys, &zs, x, &mut bits);
         let k = if ln_inv_delta.is_finite() {
             ((lam * ln_inv_delta).ceil() as usize).clamp(1, n)
         } else {
             n
         };
-        if k < n {
-            keys.select_nth_unstable(k - 1);
-            keys[..k].sort_unstable();
-        } else {
-            keys.sort_unstable();
-        }
+        let k = nearest_k(&bits, k, &mut sub, &mut keys);
         let q = (-1.0 / lam).exp();
         let xd = x.map(|c| c as f64);
         let mut h = eps;
@@ -155,19 +152,63 @@ pub fn train(data: &[[f32; 3]], p: &GasParams) -> Result<Vec<[f64; 3]>> {
     Ok(w)
 }
 
-/// Sort keys of all nodes for input `x`: the f32 squared distance's bits (monotone for
-/// non-negative floats) above the node index, so sorting ranks by distance, ties by index.
+/// Bits of the f32 squared distance of every node to `x`. For non-negative floats the
+/// bit patterns order like the values, so sorting `(bits << 32) | index` ranks by
+/// distance with ties broken by node index.
 #[inline]
-fn rank_keys(xs: &[f32], ys: &[f32], zs: &[f32], x: [f32; 3], keys: &mut [u64]) {
-    let n = keys.len();
+fn distance_bits(xs: &[f32], ys: &[f32], zs: &[f32], x: [f32; 3], bits: &mut [u32]) {
+    let n = bits.len();
     let (xs, ys, zs) = (&xs[..n], &ys[..n], &zs[..n]);
     for i in 0..n {
         let dx = xs[i] - x[0];
         let dy = ys[i] - x[1];
         let dz = zs[i] - x[2];
-        let d = dx * dx + dy * dy + dz * dz;
-        keys[i] = ((d.to_bits() as u64) << 32) | i as u64;
+        bits[i] = (dx * dx + dy * dy + dz * dz).to_bits();
     }
+}
+
+/// Stride of the subsample that estimates the k-th distance in [`nearest_k`].
+const STRIDE: usize = 16;
+
+/// Puts the `k` smallest sort keys, ascending, in `keys[..k]` and returns `k`.
+///
+/// A threshold T is estimated from every `STRIDE`-th node (a slightly generous rank in
+/// that subsample); the nodes with distance ≤ T are collected, and if there are at least
+/// `k` of them they contain the `k` smallest keys (every other node is farther than all
+/// of them), which are then selected and sorted. Otherwise all nodes are collected. The
+/// result is exactly the first `k` of the fully sorted key sequence.
+fn nearest_k(bits: &[u32], k: usize, sub: &mut Vec<u32>, keys: &mut [u64]) -> usize {
+    let n = bits.len();
+    let key = |i: usize, b: u32| ((b as u64) << 32) | i as u64;
+    if 2 * k >= n {
+        for (i, (&b, out)) in bits.iter().zip(keys.iter_mut()).enumerate() {
+            *out = key(i, b);
+        }
+        keys.select_nth_unstable(k - 1);
+        keys[..k].sort_unstable();
+        return k;
+    }
+    sub.clear();
+    sub.extend(bits.iter().step_by(STRIDE));
+    let r = (k * 3 / (2 * STRIDE) + 2).min(sub.len() - 1);
+    let (_, &mut t, _) = sub.select_nth_unstable(r);
+    let mut m = 0;
+    for (i, &b) in bits.iter().enumerate() {
+        keys[m] = key(i, b);
+        m += (b <= t) as usize;
+    }
+    if m < k {
+        for (i, (&b, out)) in bits.iter().zip(keys.iter_mut()).enumerate() {
+            *out = key(i, b);
+        }
+        m = n;
+    }
+    let cand = &mut keys[..m];
+    if m > k {
+        cand.select_nth_unstable(k - 1);
+    }
+    cand[..k].sort_unstable();
+    k
 }
 
 /// Options of the neural gas detector. Defaults are the measured choice recorded in
@@ -204,6 +245,8 @@ pub struct NgOptions {
     pub samples_per_node: usize,
     /// Interest-node rule (default R1, the paper's).
     pub rule: InterestRule,
+    /// Every interest node, or one per dense region (default: every node).
+    pub output: Output,
 }
 
 impl Default for NgOptions {
@@ -223,6 +266,7 @@ impl Default for NgOptions {
             tessellation: Tessellation::Chl,
             samples_per_node: 50,
             rule: InterestRule::R1,
+            output: Output::Nodes,
         }
     }
 }
@@ -335,7 +379,10 @@ impl Detector for NgDetector {
             }
             Tessellation::Delaunay2d => graph::delaunay2d_edges(&unit_nodes),
         };
-        let (interest, tau) = graph::interest_nodes(&unit_nodes, &edges, o.rule);
+        let (mut interest, tau) = graph::interest_nodes(&unit_nodes, &edges, o.rule);
+        if o.output == Output::Clusters {
+            interest = graph::cluster_representatives(&unit_nodes, &edges, &interest, tau);
+        }
         let world_nodes: Vec<[f32; 3]> = w
             .iter()
             .map(|q| {
@@ -362,6 +409,7 @@ impl Detector for NgDetector {
             "tessellation": o.tessellation,
             "samples_per_node": o.samples_per_node,
             "rule": o.rule,
+            "output": o.output,
             "edges": edges.len(),
             "threshold": tau * r,
             "interest_nodes": interest.len(),

@@ -76,7 +76,7 @@ fn decimated_cloud(_mesh: &Mesh, _candidates: &[u32], _ns: usize) -> Result<Vec<
 pub fn surface_samples(mesh: &Mesh, count: usize, fallback: &[u32]) -> Vec<[f32; 3]> {
     let area: Vec<f64> = mesh.faces.iter().map(|f| mesh.face_area(f)).collect();
     let total: f64 = area.iter().sum();
-    if !(total > 0.0) || count == 0 {
+    if total.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || count == 0 {
         return fallback
             .iter()
             .map(|&v| mesh.positions[v as usize])

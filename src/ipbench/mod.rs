@@ -457,6 +457,10 @@ pub struct Report {
     pub summaries: Vec<Summary>,
 }
 
+/// Builds a detector by name, given the detections already made on the same model.
+pub type MakeDetector<'a> =
+    &'a dyn Fn(&str, &[crate::detect::Detection]) -> Result<Box<dyn Detector>>;
+
 /// Runs the benchmark. `read` loads a mesh file; `make(name, previous)` builds the named
 /// detector, where `previous` holds the detections of the detectors before it on the same
 /// model (the random baseline takes its count from the neural gas's).
@@ -465,7 +469,7 @@ pub fn run(
     options: &BenchOptions,
     detectors: &[String],
     read: &dyn Fn(&Path) -> Result<Mesh>,
-    make: &dyn Fn(&str, &[crate::detect::Detection]) -> Result<Box<dyn Detector>>,
+    make: MakeDetector,
 ) -> Result<Report> {
     let models = list_models(dir, options.dataset)?;
     let mut results = Vec::new();

@@ -1,7 +1,7 @@
 //! `densify detect MESH [--detector ng] [--nodes N] [--seed S] [-o points.json] [--json]`.
 
 use crate::load;
-use densify::detect::graph::{InterestRule, Tessellation};
+use densify::detect::graph::{InterestRule, Output, Tessellation};
 use densify::detect::sampling::SparseCloud;
 use densify::detect::{Detection, Detector, NgDetector, NgOptions, RandomDetector};
 use densify::{Error, Result};
@@ -37,6 +37,9 @@ pub struct DetectorArgs {
     /// Interest-node rule: r1 (one short edge) or r2 (all edges short).
     #[arg(long, value_parser = ["r1", "r2"])]
     pub rule: Option<String>,
+    /// Output every interest node (nodes) or one per dense region (clusters).
+    #[arg(long, value_parser = ["nodes", "clusters"])]
+    pub output: Option<String>,
     /// Number of points of the random detector (default: as many as ng finds).
     #[arg(long)]
     pub count: Option<usize>,
@@ -79,6 +82,13 @@ impl DetectorArgs {
                 InterestRule::R2
             } else {
                 InterestRule::R1
+            };
+        }
+        if let Some(r) = &self.output {
+            o.output = if r == "clusters" {
+                Output::Clusters
+            } else {
+                Output::Nodes
             };
         }
         o

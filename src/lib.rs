@@ -10,6 +10,7 @@
 //!   Knows no algorithm.
 //! - [`detect`]: interest-point detectors (neural gas, random baseline) behind one trait.
 //! - [`ipbench`]: the human-marked interest point benchmark (FNE, FPE, WME).
+//! - [`sample`]: the embedded sample mesh (the Stanford Bunny).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -17,6 +18,7 @@ pub mod detect;
 pub mod error;
 pub mod ipbench;
 pub mod mesh;
+pub mod sample;
 
 pub use error::{Error, Result};
 pub use mesh::Mesh;

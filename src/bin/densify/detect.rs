@@ -1,6 +1,5 @@
 //! `densify detect MESH [--detector ng] [--nodes N] [--seed S] [-o points.json] [--json]`.
 
-use crate::load;
 use densify::detect::graph::{InterestRule, Output, Tessellation};
 use densify::detect::sampling::SparseCloud;
 use densify::detect::{Detection, Detector, NgDetector, NgOptions, RandomDetector};
@@ -187,7 +186,7 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let mesh = load::read(&args.mesh)?;
+    let mesh = densify::mesh::io::read(&args.mesh)?;
     let det = args.opts.build(&args.detector, &[], Some(&mesh))?;
     let d = det.detect(&mesh)?;
     let doc = to_json(&d);

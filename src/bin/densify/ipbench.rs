@@ -2,7 +2,6 @@
 //! [--min-subjects N] [--json]`.
 
 use crate::detect::DetectorArgs;
-use crate::load;
 use densify::ipbench::{self, BenchOptions, Dataset};
 use densify::Result;
 use std::path::PathBuf;
@@ -46,7 +45,7 @@ pub fn run(args: Args) -> Result<()> {
         &args.dir,
         &options,
         &args.detector,
-        &load::read,
+        &densify::mesh::io::read,
         &|name, prev| opts.build(name, prev, None),
     )?;
     if args.json {

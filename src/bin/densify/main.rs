@@ -7,7 +7,6 @@ use std::process::ExitCode;
 mod detect;
 mod info;
 mod ipbench;
-mod load;
 
 /// Level-of-detail sets that keep what matters.
 #[derive(Parser)]

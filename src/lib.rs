@@ -10,7 +10,10 @@
 //!   Knows no algorithm.
 //! - [`detect`]: interest-point detectors (neural gas, random baseline) behind one trait.
 //! - [`ipbench`]: the human-marked interest point benchmark (FNE, FPE, WME).
+//! - [`metro`]: Metro surface error (sampling, BVH closest points, statistics) between
+//!   a reference mesh and an approximation.
 //! - [`sample`]: the embedded sample mesh (the Stanford Bunny).
+//! - [`simplify`]: quadric edge collapse to a face budget with a frozen face set.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -18,7 +21,9 @@ pub mod detect;
 pub mod error;
 pub mod ipbench;
 pub mod mesh;
+pub mod metro;
 pub mod sample;
+pub mod simplify;
 
 pub use error::{Error, Result};
 pub use mesh::Mesh;

@@ -421,3 +421,129 @@ impl Detector for NgDetector {
         Ok(d)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `n` points from a seeded generator, uniform in `[0, sx] × [0, sy] × {0}`.
+    fn uniform(n: usize, sx: f32, sy: f32, seed: u64) -> Vec<[f32; 3]> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut u = || (rand_core::RngCore::next_u32(&mut rng) >> 8) as f32 / (1u32 << 24) as f32;
+        (0..n).map(|_| [u() * sx, u() * sy, 0.0]).collect()
+    }
+
+    fn params(nodes: usize, steps: usize) -> GasParams {
+        GasParams {
+            nodes,
+            eps_i: 0.5,
+            eps_f: 0.005,
+            lambda_i: nodes as f64 / 2.0,
+            lambda_f: 0.01,
+            steps,
+            seed: 3,
+            truncation: 1e-12,
+        }
+    }
+
+    #[test]
+    fn one_node_ends_at_the_data_mean() {
+        // Uniform on [0,1]² (σ ≈ 0.29 per axis): with ε ending at 0.005 the single node is
+        // an exponential moving average of the last few hundred inputs, whose spread is
+        // σ·√(ε/2) ≈ 0.015; 0.05 is more than three of those.
+        let data = uniform(2000, 1.0, 1.0, 1);
+        let w = train(&data, &params(1, 20_000)).unwrap();
+        let n = data.len() as f64;
+        let mean: Vec<f64> = (0..3)
+            .map(|k| data.iter().map(|p| p[k] as f64).sum::<f64>() / n)
+            .collect();
+        for k in 0..3 {
+            assert!((w[0][k] - mean[k]).abs() < 0.05, "{:?} vs {mean:?}", w[0]);
+        }
+    }
+
+    #[test]
+    fn node_density_follows_the_square_root_of_data_density() {
+        // Left half of [0,2]×[0,1] holds 4× the points of the right half. Neural gas
+        // magnification on 2D data is d/(d+2) = 1/2, so the node ratio should be near
+        // √4 = 2 (not 1, not 4). Boundary effects and a finite run: accept 1.6..2.5.
+        let mut data = uniform(4000, 1.0, 1.0, 5);
+        data.extend(
+            uniform(1000, 1.0, 1.0, 6)
+                .into_iter()
+                .map(|p| [p[0] + 1.0, p[1], 0.0]),
+        );
+        let w = train(&data, &params(90, 60_000)).unwrap();
+        let left = w.iter().filter(|q| q[0] < 1.0).count() as f64;
+        let right = w.len() as f64 - left;
+        let ratio = left / right;
+        eprintln!("node ratio {ratio} ({left} / {right})");
+        assert!(
+            (1.6..=2.5).contains(&ratio),
+            "ratio {ratio} ({left} / {right})"
+        );
+    }
+
+    #[test]
+    fn same_seed_is_bit_identical_and_truncation_stays_within_its_bound() {
+        let data = uniform(3000, 1.0, 1.0, 9);
+        let p = params(120, 8000);
+        let a = train(&data, &p).unwrap();
+        let b = train(&data, &p).unwrap();
+        assert!(a
+            .iter()
+            .zip(&b)
+            .all(|(x, y)| x.map(f64::to_bits) == y.map(f64::to_bits)));
+        let c = train(&data, &GasParams { seed: 4, ..p }).unwrap();
+        assert_ne!(a, c);
+        // Exact rule: every node ranked and updated. Truncated units would have moved by
+        // less than ε·δ·diam per step; over 8000 steps that is < 1e-8 here, far below the
+        // f32 ranking resolution, so the runs agree to that bound.
+        let exact = train(
+            &data,
+            &GasParams {
+                truncation: 0.0,
+                ..p
+            },
+        )
+        .unwrap();
+        let diff = a
+            .iter()
+            .zip(&exact)
+            .flat_map(|(x, y)| (0..3).map(move |k| (x[k] - y[k]).abs()))
+            .fold(0.0, f64::max);
+        assert!(diff < 1e-8, "max difference {diff}");
+    }
+
+    #[test]
+    fn bad_parameters_are_errors() {
+        let data = uniform(10, 1.0, 1.0, 1);
+        assert!(train(&data, &params(11, 10)).is_err());
+        assert!(train(&data, &params(0, 10)).is_err());
+        assert!(train(&[], &params(1, 10)).is_err());
+        assert!(train(
+            &data,
+            &GasParams {
+                eps_i: 1.5,
+                ..params(2, 10)
+            }
+        )
+        .is_err());
+        assert!(train(
+            &data,
+            &GasParams {
+                lambda_f: 0.0,
+                ..params(2, 10)
+            }
+        )
+        .is_err());
+        assert!(train(
+            &data,
+            &GasParams {
+                truncation: 1.0,
+                ..params(2, 10)
+            }
+        )
+        .is_err());
+    }
+}

@@ -7,6 +7,8 @@ use std::process::ExitCode;
 mod detect;
 mod info;
 mod ipbench;
+mod metro;
+mod simplify;
 
 /// Level-of-detail sets that keep what matters.
 #[derive(Parser)]
@@ -24,6 +26,11 @@ enum Command {
     Detect(detect::Args),
     /// Score detectors on the human-marked interest point benchmark.
     Ipbench(ipbench::Args),
+    /// Metro error (max, mean, RMS, Hausdorff) of mesh B against the reference mesh A.
+    Metro(metro::Args),
+    /// Simplify a mesh to a face budget by quadric edge collapse, keeping the n-ring
+    /// faces around given vertices unchanged.
+    Simplify(simplify::Args),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +47,8 @@ fn main() -> ExitCode {
         Command::Info(a) => info::run(a),
         Command::Detect(a) => detect::run(a),
         Command::Ipbench(a) => ipbench::run(a),
+        Command::Metro(a) => metro::run(a),
+        Command::Simplify(a) => simplify::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

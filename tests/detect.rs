@@ -1,0 +1,212 @@
+//! Detector-level properties of the neural gas on generated shapes: features are found,
+//! results are deterministic, and scale and rotation change (almost) nothing.
+
+use densify::detect::graph::{InterestRule, Output};
+use densify::detect::{Detector, NgDetector, NgOptions, RandomDetector};
+use densify::Mesh;
+
+/// Spike positions in the unit square.
+const SPIKES: [[f32; 2]; 4] = [[0.25, 0.25], [0.25, 0.75], [0.75, 0.25], [0.75, 0.75]];
+
+/// A 70×70 height-field grid over the unit square with four narrow spikes. The grid is
+/// warped (x = u + a/(4π)·sin 4πu, same for y) so that vertices are 5× denser along the
+/// lines x, y ∈ {0.25, 0.75} and 25× denser where they cross, at the spikes — the way a
+/// modeller spends vertices on detail. A random vertex subset therefore carries the
+/// density cue the gas needs.
+fn spiky_field() -> Mesh {
+    let n = 70;
+    let a = 0.8f64;
+    let warp =
+        |u: f64| u + a / (4.0 * std::f64::consts::PI) * (4.0 * std::f64::consts::PI * u).sin();
+    let mut pos = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let x = warp(i as f64 / (n - 1) as f64);
+            let y = warp(j as f64 / (n - 1) as f64);
+            let z: f64 = SPIKES
+                .iter()
+                .map(|s| {
+                    let r2 = (x - s[0] as f64).powi(2) + (y - s[1] as f64).powi(2);
+                    0.3 * (-r2 / (0.03f64 * 0.03)).exp()
+                })
+                .sum();
+            pos.push([x as f32, y as f32, z as f32]);
+        }
+    }
+    let mut faces = Vec::new();
+    for j in 0..n - 1 {
+        for i in 0..n - 1 {
+            let v = (j * n + i) as u32;
+            let n = n as u32;
+            faces.push([v, v + 1, v + n + 1]);
+            faces.push([v, v + n + 1, v + n]);
+        }
+    }
+    Mesh::from_triangles(pos, faces)
+}
+
+fn options() -> NgOptions {
+    NgOptions {
+        nodes: 200,
+        seed: 11,
+        ..NgOptions::default()
+    }
+}
+
+fn near_spike(p: [f32; 3], r: f32) -> Option<usize> {
+    SPIKES
+        .iter()
+        .position(|s| (p[0] - s[0]).hypot(p[1] - s[1]) < r)
+}
+
+#[test]
+fn interest_points_pick_the_spikes() {
+    let mesh = spiky_field();
+    for output in [Output::Nodes, Output::Clusters] {
+        let d = NgDetector::new(NgOptions {
+            output,
+            rule: InterestRule::R2,
+            ..options()
+        })
+        .detect(&mesh)
+        .unwrap();
+        assert!(!d.vertices.is_empty());
+        let mut hit = [false; 4];
+        let mut on = 0;
+        for &p in &d.points {
+            if let Some(k) = near_spike(p, 0.08) {
+                hit[k] = true;
+                on += 1;
+            }
+        }
+        // The four discs of radius 0.08 cover 8 % of the square.
+        let share = on as f64 / d.points.len() as f64;
+        assert!(hit.iter().all(|&h| h), "{output:?}: spikes hit {hit:?}");
+        assert!(
+            share > 0.3,
+            "{output:?}: {on} of {} points on spikes",
+            d.points.len()
+        );
+        // Vertices chosen uniformly at random follow the vertex density itself, so they
+        // land on the discs far more often than their 8 % area share; the gas still wins.
+        let r = RandomDetector {
+            count: d.vertices.len(),
+            seed: 1,
+        }
+        .detect(&mesh)
+        .unwrap();
+        let r_on = r
+            .points
+            .iter()
+            .filter(|&&p| near_spike(p, 0.08).is_some())
+            .count();
+        assert!(on > r_on, "{output:?}: ng {on} vs random {r_on}");
+    }
+}
+
+#[test]
+fn output_is_sorted_unique_file_vertices_and_deterministic() {
+    let mesh = spiky_field();
+    let det = NgDetector::new(options());
+    let a = det.detect(&mesh).unwrap();
+    let b = det.detect(&mesh).unwrap();
+    assert_eq!(a.vertices, b.vertices);
+    assert_eq!(a.nodes, b.nodes);
+    assert!(a.vertices.windows(2).all(|w| w[0] < w[1]));
+    assert!(a
+        .vertices
+        .iter()
+        .all(|&v| (v as usize) < mesh.file_vertex_count));
+    for (v, p) in a.vertices.iter().zip(&a.points) {
+        assert_eq!(mesh.positions[*v as usize], *p);
+    }
+    assert_eq!(a.nodes.len(), 200);
+    assert_eq!(a.params["nodes"], 200);
+}
+
+/// Share of the points of `a` that have a point of `b` within `r`.
+fn covered(a: &[[f32; 3]], b: &[[f32; 3]], r: f32) -> f64 {
+    let hit = a
+        .iter()
+        .filter(|p| {
+            b.iter()
+                .any(|q| (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f32>() < r * r)
+        })
+        .count();
+    hit as f64 / a.len() as f64
+}
+
+#[test]
+fn scale_and_rotation_change_almost_nothing() {
+    // Scaling is undone exactly by the normalisation (the run is bit-identical here).
+    // A rotation changes the f32 rounding of the normalised cloud; online neural gas is
+    // chaotic in such perturbations (a flipped near-tie in one ranking changes every later
+    // step), so the nodes end up in a different but equally distributed arrangement.
+    // Stated tolerance: counts within 25 %, and at least 85 % of the interest points of
+    // either run within 0.08 (about one node spacing; the square has side 1) of an
+    // interest point of the other, mapped back to the original frame.
+    let mesh = spiky_field();
+    for output in [Output::Nodes, Output::Clusters] {
+        let det = NgDetector::new(NgOptions {
+            rule: InterestRule::R2,
+            output,
+            ..options()
+        });
+        let base = det.detect(&mesh).unwrap();
+        let mut scaled = mesh.clone();
+        for p in &mut scaled.positions {
+            *p = p.map(|v| v * 1000.0);
+        }
+        assert_eq!(det.detect(&scaled).unwrap().vertices, base.vertices);
+        let (c, s) = (0.6f64.cos(), 0.6f64.sin());
+        let (c2, s2) = (1.1f64.cos(), 1.1f64.sin());
+        let mut rotated = mesh.clone();
+        for p in &mut rotated.positions {
+            let [x, y, z] = p.map(|v| v as f64);
+            let (x, y) = (c * x - s * y, s * x + c * y);
+            let (y, z) = (c2 * y - s2 * z, s2 * y + c2 * z);
+            *p = [(x + 5.0) as f32, (y - 2.0) as f32, z as f32];
+        }
+        let d = det.detect(&rotated).unwrap();
+        // Same vertex indices, original positions.
+        let back: Vec<[f32; 3]> = d
+            .vertices
+            .iter()
+            .map(|&v| mesh.positions[v as usize])
+            .collect();
+        let (na, nb) = (base.points.len() as f64, back.len() as f64);
+        assert!(
+            (nb / na - 1.0).abs() <= 0.25,
+            "{output:?}: {na} vs {nb} points"
+        );
+        let ab = covered(&base.points, &back, 0.08);
+        let ba = covered(&back, &base.points, 0.08);
+        assert!(ab >= 0.85 && ba >= 0.85, "{output:?}: coverage {ab} / {ba}");
+    }
+}
+
+#[test]
+fn tiny_and_broken_meshes_are_errors_not_panics() {
+    let det = NgDetector::new(options());
+    assert!(det.detect(&Mesh::default()).is_err());
+    let m = Mesh::from_triangles(vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], vec![[0, 1, 5]]);
+    assert!(det.detect(&m).is_err());
+    let m = Mesh::from_triangles(
+        vec![[0.0, 0.0, 0.0], [1.0, f32::NAN, 0.0], [0.0, 1.0, 0.0]],
+        vec![[0, 1, 2]],
+    );
+    assert!(det.detect(&m).is_err());
+    // A small mesh lowers the node count instead of failing.
+    let m = Mesh::from_triangles(
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.3],
+            [2.0, 0.0, 0.0],
+        ],
+        vec![[0, 1, 2], [1, 3, 2], [1, 4, 3]],
+    );
+    let d = det.detect(&m).unwrap();
+    assert_eq!(d.nodes.len(), 2);
+}

@@ -2,6 +2,7 @@
 //! results are deterministic, and scale and rotation change (almost) nothing.
 
 use densify::detect::graph::{InterestRule, Output};
+use densify::detect::sampling::SparseCloud;
 use densify::detect::{Detector, NgDetector, NgOptions, RandomDetector};
 use densify::Mesh;
 
@@ -136,52 +137,80 @@ fn covered(a: &[[f32; 3]], b: &[[f32; 3]], r: f32) -> f64 {
     hit as f64 / a.len() as f64
 }
 
+fn rotate_and_move(p: [f32; 3]) -> [f32; 3] {
+    let (c, s) = (0.6f64.cos(), 0.6f64.sin());
+    let (c2, s2) = (1.1f64.cos(), 1.1f64.sin());
+    let [x, y, z] = p.map(|v| v as f64);
+    let (x, y) = (c * x - s * y, s * x + c * y);
+    let (y, z) = (c2 * y - s2 * z, s2 * y + c2 * z);
+    [(x + 5.0) as f32, (y - 2.0) as f32, z as f32]
+}
+
 #[test]
 fn scale_and_rotation_change_almost_nothing() {
-    // Scaling is undone exactly by the normalisation (the run is bit-identical here).
-    // A rotation changes the f32 rounding of the normalised cloud; online neural gas is
-    // chaotic in such perturbations (a flipped near-tie in one ranking changes every later
-    // step), so the nodes end up in a different but equally distributed arrangement.
-    // Stated tolerance: counts within 25 %, and at least 85 % of the interest points of
-    // either run within 0.08 (about one node spacing; the square has side 1) of an
-    // interest point of the other, mapped back to the original frame.
+    // Scaling and rigid motions are undone by the normalisation only up to rounding, and
+    // rounding matters: a flipped near-tie in the decimation order or in one ranking of
+    // the online gas changes every later step (the gas is chaotic in such
+    // perturbations), so the nodes end up in a different but equally distributed
+    // arrangement. With the random vertex cloud (U1) a pure scaling is exact.
+    // Stated tolerance: point counts within 25 %, and at least 85 % of the interest points
+    // of either run within 0.08 (about one node spacing; the square has side 1) of an
+    // interest point of the other, compared in the original frame. One point per region
+    // is coarser (a region splits in two when one of its edges crosses the threshold,
+    // and with a dozen regions that moves the share a lot): there, every spike must be
+    // found in both runs and at least 60 % of the points must be covered.
     let mesh = spiky_field();
-    for output in [Output::Nodes, Output::Clusters] {
+    let scale = |p: [f32; 3]| p.map(|v| v * 1000.0);
+    for (cloud, output) in [
+        (SparseCloud::RandomVertices, Output::Nodes),
+        (SparseCloud::Decimate, Output::Nodes),
+        (SparseCloud::Decimate, Output::Clusters),
+    ] {
         let det = NgDetector::new(NgOptions {
-            rule: InterestRule::R2,
+            sparse_cloud: cloud,
             output,
             ..options()
         });
         let base = det.detect(&mesh).unwrap();
-        let mut scaled = mesh.clone();
-        for p in &mut scaled.positions {
-            *p = p.map(|v| v * 1000.0);
+        for (name, t) in [
+            ("scale", &scale as &dyn Fn([f32; 3]) -> [f32; 3]),
+            ("rotation", &rotate_and_move),
+        ] {
+            let mut m = mesh.clone();
+            for p in &mut m.positions {
+                *p = t(*p);
+            }
+            let d = det.detect(&m).unwrap();
+            if cloud == SparseCloud::RandomVertices && name == "scale" {
+                assert_eq!(d.vertices, base.vertices);
+            }
+            let back: Vec<[f32; 3]> = d
+                .vertices
+                .iter()
+                .map(|&v| mesh.positions[v as usize])
+                .collect();
+            let (na, nb) = (base.points.len() as f64, back.len() as f64);
+            let what = format!("{cloud:?} {output:?} {name}");
+            assert!((nb / na - 1.0).abs() <= 0.25, "{what}: {na} vs {nb} points");
+            let ab = covered(&base.points, &back, 0.08);
+            let ba = covered(&back, &base.points, 0.08);
+            eprintln!("{what}: {na} vs {nb} points, coverage {ab:.3} / {ba:.3}");
+            let need = if output == Output::Clusters {
+                0.6
+            } else {
+                0.85
+            };
+            assert!(ab >= need && ba >= need, "{what}: coverage {ab} / {ba}");
+            for pts in [&base.points, &back] {
+                let mut hit = [false; 4];
+                for &p in pts.iter() {
+                    if let Some(k) = near_spike(p, 0.08) {
+                        hit[k] = true;
+                    }
+                }
+                assert!(hit.iter().all(|&h| h), "{what}: spikes hit {hit:?}");
+            }
         }
-        assert_eq!(det.detect(&scaled).unwrap().vertices, base.vertices);
-        let (c, s) = (0.6f64.cos(), 0.6f64.sin());
-        let (c2, s2) = (1.1f64.cos(), 1.1f64.sin());
-        let mut rotated = mesh.clone();
-        for p in &mut rotated.positions {
-            let [x, y, z] = p.map(|v| v as f64);
-            let (x, y) = (c * x - s * y, s * x + c * y);
-            let (y, z) = (c2 * y - s2 * z, s2 * y + c2 * z);
-            *p = [(x + 5.0) as f32, (y - 2.0) as f32, z as f32];
-        }
-        let d = det.detect(&rotated).unwrap();
-        // Same vertex indices, original positions.
-        let back: Vec<[f32; 3]> = d
-            .vertices
-            .iter()
-            .map(|&v| mesh.positions[v as usize])
-            .collect();
-        let (na, nb) = (base.points.len() as f64, back.len() as f64);
-        assert!(
-            (nb / na - 1.0).abs() <= 0.25,
-            "{output:?}: {na} vs {nb} points"
-        );
-        let ab = covered(&base.points, &back, 0.08);
-        let ba = covered(&back, &base.points, 0.08);
-        assert!(ab >= 0.85 && ba >= 0.85, "{output:?}: coverage {ab} / {ba}");
     }
 }
 

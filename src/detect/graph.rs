@@ -218,8 +218,8 @@ pub enum Output {
 }
 
 /// One representative per connected component of the subgraph of `interest` nodes and the
-/// edges of length ≤ `tau` between them: the member with the smallest mean length of its
-/// edges in `edges` (ties by index). Returned ascending.
+/// edges of length ≤ `tau` between them: the member nearest to the component's centroid
+/// (ties by index), which is stable when the membership is. Returned ascending.
 pub fn cluster_representatives(
     nodes: &[[f32; 3]],
     edges: &[[u32; 2]],
@@ -227,13 +227,8 @@ pub fn cluster_representatives(
     tau: f64,
 ) -> Vec<u32> {
     let n = nodes.len();
-    let len = |e: &[u32; 2]| {
-        let (a, b) = (nodes[e[0] as usize], nodes[e[1] as usize]);
-        (0..3)
-            .map(|k| (a[k] as f64 - b[k] as f64).powi(2))
-            .sum::<f64>()
-            .sqrt()
-    };
+    let p64 = |i: u32| nodes[i as usize].map(|c| c as f64);
+    let dist2 = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
     let mut is_int = vec![false; n];
     for &i in interest {
         is_int[i as usize] = true;
@@ -246,29 +241,34 @@ pub fn cluster_representatives(
         }
         x
     }
-    let mut sum = vec![0f64; n];
-    let mut deg = vec![0u32; n];
     for e in edges {
-        let l = len(e);
-        for &v in e {
-            sum[v as usize] += l;
-            deg[v as usize] += 1;
-        }
-        if l <= tau && is_int[e[0] as usize] && is_int[e[1] as usize] {
+        if is_int[e[0] as usize]
+            && is_int[e[1] as usize]
+            && dist2(p64(e[0]), p64(e[1])).sqrt() <= tau
+        {
             let (a, b) = (find(&mut parent, e[0]), find(&mut parent, e[1]));
             if a != b {
                 parent[a.max(b) as usize] = a.min(b);
             }
         }
     }
-    // Best member per root.
+    let mut sum = vec![[0f64; 4]; n];
+    for &i in interest {
+        let r = find(&mut parent, i) as usize;
+        let p = p64(i);
+        for k in 0..3 {
+            sum[r][k] += p[k];
+        }
+        sum[r][3] += 1.0;
+    }
     let mut best: Vec<Option<(f64, u32)>> = vec![None; n];
     for &i in interest {
         let r = find(&mut parent, i) as usize;
-        let m = sum[i as usize] / deg[i as usize].max(1) as f64;
+        let c = [0, 1, 2].map(|k| sum[r][k] / sum[r][3]);
+        let d = dist2(p64(i), c);
         match best[r] {
-            Some((bm, _)) if bm <= m => {}
-            _ => best[r] = Some((m, i)),
+            Some((bd, _)) if bd <= d => {}
+            _ => best[r] = Some((d, i)),
         }
     }
     let mut out: Vec<u32> = best.iter().flatten().map(|&(_, i)| i).collect();
@@ -311,21 +311,24 @@ mod tests {
     }
 
     #[test]
-    fn clusters_keep_the_densest_node_of_each_region() {
-        // Two tight pairs far apart, joined by a long edge: tau = (1 + 1 + 8) / 3.
+    fn clusters_keep_the_central_node_of_each_region() {
+        // Two tight triples far apart, joined by one long edge: tau = (1+1+7+1+1) / 5.
         let nodes = [
             [0.0, 0.0, 0.0],
             [1.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
             [9.0, 0.0, 0.0],
             [10.0, 0.0, 0.0],
+            [11.0, 0.0, 0.0],
         ];
-        let edges = [[0, 1], [1, 2], [2, 3]];
+        let edges = [[0, 1], [1, 2], [2, 3], [3, 4], [4, 5]];
         let (int, tau) = interest_nodes(&nodes, &edges, InterestRule::R1);
-        assert_eq!(int, vec![0, 1, 2, 3]);
-        // Node 0 (mean 1) beats node 1 (mean 4.5); node 3 (mean 1) beats node 2.
+        assert_eq!(tau, 11.0 / 5.0);
+        assert_eq!(int, vec![0, 1, 2, 3, 4, 5]);
+        // Components {0,1,2} and {3,4,5}: centroids at 1 and 10.
         assert_eq!(
             cluster_representatives(&nodes, &edges, &int, tau),
-            vec![0, 3]
+            vec![1, 4]
         );
     }
 

@@ -46,6 +46,8 @@ pub struct Detection {
     pub interest_nodes: Vec<u32>,
     /// Wall-clock seconds the detection took.
     pub seconds: f64,
+    /// Seconds per stage, in order (for profiles; empty when the detector has no stages).
+    pub stages: Vec<(String, f64)>,
 }
 
 impl Detection {
@@ -68,6 +70,7 @@ impl Detection {
             nodes: Vec::new(),
             interest_nodes: Vec::new(),
             seconds: 0.0,
+            stages: Vec::new(),
         }
     }
 }

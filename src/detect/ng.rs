@@ -211,8 +211,22 @@ fn nearest_k(bits: &[u32], k: usize, sub: &mut Vec<u32>, keys: &mut [u64]) -> us
     k
 }
 
-/// Options of the neural gas detector. Defaults are the measured choice recorded in
-/// BENCHMARKS.md ("Interest points").
+/// Options of the neural gas detector.
+///
+/// The defaults were chosen on the interest point benchmark (dataset B, σ index 2,
+/// n ≥ 8, 33 models; BENCHMARKS.md "Interest points" has the full table), judged by the
+/// margin over the same number of random vertices:
+///
+/// | sparse cloud, rule, output | points | FNE at r = .03 / .05 / .08 (random) |
+/// |---|---|---|
+/// | U1, R1, nodes (paper, literal) | 1239 | .039 .000 .000 (.011 .000 .000) |
+/// | U1, R2, nodes | 309 | .224 .066 .017 (.361 .068 .010) |
+/// | U2, R2, nodes | 353 | .093 .024 .008 (.305 .040 .002) |
+/// | **U2, R2, clusters** | 104 | .345 .141 .068 (.654 .335 .103) |
+///
+/// (λ_i = 10, 5 epochs; with λ_i = N/2: .564 .336 .175 against .686 .395 .176.) R1 marks
+/// ~90 % of the nodes, so it cannot beat random; one point per dense region beats random
+/// at every radius and gives a count that leaves room for the frozen n-rings of an LOD.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct NgOptions {
@@ -221,17 +235,18 @@ pub struct NgOptions {
     pub nodes: usize,
     /// Size NS of the sparse cloud (default `None` = 3·ND, capped at the vertex count).
     pub sparse_points: Option<usize>,
-    /// How the sparse cloud is drawn (default U1, random vertices).
+    /// How the sparse cloud is drawn (default U2, quadric decimation).
     pub sparse_cloud: SparseCloud,
     /// Initial step size ε_i (default 0.5).
     pub eps_i: f64,
     /// Final step size ε_f (default 0.005).
     pub eps_f: f64,
-    /// Initial neighbourhood range λ_i (default `None` = N/2, the SOM Toolbox value).
-    pub lambda_i: Option<f64>,
+    /// Initial neighbourhood range λ_i (default 10, the Martinetz et al. 1993 value; the
+    /// SOM Toolbox's N/2 measured worse and is ~3× slower).
+    pub lambda_i: f64,
     /// Final neighbourhood range λ_f (default 0.01).
     pub lambda_f: f64,
-    /// Training length in epochs, t_max = epochs · NS (default 20).
+    /// Training length in epochs, t_max = epochs · NS (default 5).
     pub epochs: f64,
     /// Training length in steps; overrides `epochs` when set.
     pub steps: Option<usize>,
@@ -243,9 +258,10 @@ pub struct NgOptions {
     pub tessellation: Tessellation,
     /// Surface samples per node for the CHL graph (default 50).
     pub samples_per_node: usize,
-    /// Interest-node rule (default R1, the paper's).
+    /// Interest-node rule (default R2; R1, the paper's literal rule, marks ~90 % of the
+    /// nodes).
     pub rule: InterestRule,
-    /// Every interest node, or one per dense region (default: every node).
+    /// Every interest node, or one per dense region (default: one per region).
     pub output: Output,
 }
 
@@ -254,19 +270,19 @@ impl Default for NgOptions {
         NgOptions {
             nodes: 1500,
             sparse_points: None,
-            sparse_cloud: SparseCloud::RandomVertices,
+            sparse_cloud: SparseCloud::Decimate,
             eps_i: 0.5,
             eps_f: 0.005,
-            lambda_i: None,
+            lambda_i: 10.0,
             lambda_f: 0.01,
-            epochs: 20.0,
+            epochs: 5.0,
             steps: None,
             seed: 0,
             truncation: 1e-12,
             tessellation: Tessellation::Chl,
             samples_per_node: 50,
-            rule: InterestRule::R1,
-            output: Output::Nodes,
+            rule: InterestRule::R2,
+            output: Output::Clusters,
         }
     }
 }
@@ -343,6 +359,14 @@ impl Detector for NgDetector {
             );
         }
         let cloud = sampling::sparse_cloud(mesh, &cand, ns, o.sparse_cloud, o.seed)?;
+        // Decimation may leave a few vertices more or fewer than asked.
+        let ns = cloud.len();
+        if ns < 3 {
+            return Err(Error::input(format!(
+                "neural gas: sparse cloud of {ns} points is too small"
+            )));
+        }
+        let nodes = nodes.min((ns - 1) / 2).max(1);
         let cloud_pos: Vec<[f32; 3]> = cloud.iter().map(|&v| mesh.positions[v as usize]).collect();
         let (c, r) = normaliser(&cloud_pos);
         let to_unit = |p: &[f32; 3]| -> [f32; 3] {
@@ -360,13 +384,15 @@ impl Detector for NgDetector {
             nodes,
             eps_i: o.eps_i,
             eps_f: o.eps_f,
-            lambda_i: o.lambda_i.unwrap_or(nodes as f64 / 2.0),
+            lambda_i: o.lambda_i,
             lambda_f: o.lambda_f,
             steps,
             seed: o.seed,
             truncation: o.truncation,
         };
+        let t_cloud = start.elapsed().as_secs_f64();
         let w = train(&data, &params)?;
+        let t_train = start.elapsed().as_secs_f64();
         let unit_nodes: Vec<[f32; 3]> = w.iter().map(|q| q.map(|v| v as f32)).collect();
         let edges = match o.tessellation {
             Tessellation::Chl => {
@@ -394,7 +420,16 @@ impl Detector for NgDetector {
             })
             .collect();
         let picked: Vec<[f32; 3]> = interest.iter().map(|&i| world_nodes[i as usize]).collect();
+        let t_graph = start.elapsed().as_secs_f64();
         let vertices = map::nearest_vertices(mesh, &cand, &picked);
+        let t_end = start.elapsed().as_secs_f64();
+        log::debug!(
+            "ng: cloud {:.1} ms, gas {:.1} ms, graph {:.1} ms, mapping {:.1} ms",
+            1e3 * t_cloud,
+            1e3 * (t_train - t_cloud),
+            1e3 * (t_graph - t_train),
+            1e3 * (t_end - t_graph)
+        );
         let json = serde_json::json!({
             "nodes": nodes,
             "sparse_points": ns,
@@ -418,6 +453,12 @@ impl Detector for NgDetector {
         d.nodes = world_nodes;
         d.interest_nodes = interest;
         d.seconds = start.elapsed().as_secs_f64();
+        d.stages = vec![
+            ("sparse cloud".to_string(), t_cloud),
+            ("gas".to_string(), t_train - t_cloud),
+            ("tessellation".to_string(), t_graph - t_train),
+            ("mapping".to_string(), t_end - t_graph),
+        ];
         Ok(d)
     }
 }

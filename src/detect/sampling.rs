@@ -15,6 +15,7 @@
 //!   R2 low-discrepancy sequence folded into the triangle. No RNG, rotation- and
 //!   scale-equivariant up to rounding.
 
+use crate::simplify::{simplify, SimplifyOptions};
 use crate::{Error, Mesh, Result};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
@@ -64,11 +65,31 @@ pub fn sparse_cloud(
     }
 }
 
-fn decimated_cloud(_mesh: &Mesh, _candidates: &[u32], _ns: usize) -> Result<Vec<u32>> {
-    Err(Error::input(
-        "sparse cloud by decimation (U2) needs the simplifier, which this build lacks; \
-         use the random vertex subset (U1)",
-    ))
+/// U2: the vertices that survive plain quadric edge collapse (no frozen faces) of the
+/// whole mesh down to about `ns` vertices (face target F·ns/V). The points are the
+/// surviving input vertices at their original positions, so every point is a vertex of
+/// the mesh. Sorted ascending.
+fn decimated_cloud(mesh: &Mesh, candidates: &[u32], ns: usize) -> Result<Vec<u32>> {
+    if mesh.faces.is_empty() {
+        return Err(Error::input(
+            "sparse cloud by decimation needs faces; use the random vertex subset",
+        ));
+    }
+    if ns >= candidates.len() {
+        return Ok(candidates.to_vec());
+    }
+    let target = (mesh.faces.len() as f64 * ns as f64 / candidates.len() as f64).round() as usize;
+    let opts = SimplifyOptions::default().faces(target.max(4));
+    let s = simplify(mesh, &[], &opts)?;
+    let mut out: Vec<u32> = s
+        .vertex_origin
+        .iter()
+        .map(|&v| mesh.weld_id(v))
+        .filter(|v| candidates.binary_search(v).is_ok())
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    Ok(out)
 }
 
 /// `count` deterministic area-stratified points on the faces of `mesh` (see the module

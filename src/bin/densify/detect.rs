@@ -24,7 +24,7 @@ pub struct DetectorArgs {
     /// Training length in epochs (t_max = epochs · NS).
     #[arg(long)]
     pub epochs: Option<f64>,
-    /// Initial neighbourhood range λ_i (default ND/2).
+    /// Initial neighbourhood range λ_i (default 10).
     #[arg(long)]
     pub lambda_i: Option<f64>,
     /// Rank truncation bound δ (0 = exact rule).
@@ -63,8 +63,8 @@ impl DetectorArgs {
         if let Some(e) = self.epochs {
             o.epochs = e;
         }
-        if self.lambda_i.is_some() {
-            o.lambda_i = self.lambda_i;
+        if let Some(l) = self.lambda_i {
+            o.lambda_i = l;
         }
         if let Some(t) = self.truncation {
             o.truncation = t;

@@ -109,7 +109,10 @@ pub fn run(args: Args) -> Result<()> {
         None => Vec::new(),
         Some(p) => {
             let seeds = read_vertices(p)?;
-            if let Some(&bad) = seeds.iter().find(|&&s| s as usize >= mesh.file_vertex_count) {
+            if let Some(&bad) = seeds
+                .iter()
+                .find(|&&s| s as usize >= mesh.file_vertex_count)
+            {
                 return Err(Error::input(format!(
                     "{}: vertex {bad} out of range (the mesh has {} vertices)",
                     p.display(),

@@ -1,0 +1,102 @@
+//! Timing of the neural gas detector per stage, on the given meshes and on 1→4 midpoint
+//! subdivisions of them (to reach ~1M faces).
+//!
+//! `cargo run --release --example ng_bench -- [--subdivide K] [--runs R] MESH...`
+//! prints, per mesh and sparse-cloud mode (U1 random vertices, U2 decimation), the
+//! median over R runs of the total and of each stage, in milliseconds.
+
+use densify::detect::sampling::SparseCloud;
+use densify::detect::{Detector, NgDetector, NgOptions};
+use densify::Mesh;
+use std::collections::HashMap;
+
+fn subdivide(m: &Mesh) -> Mesh {
+    let mut pos = m.positions.clone();
+    let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut faces = Vec::with_capacity(m.faces.len() * 4);
+    let mut edge = |a: u32, b: u32, pos: &mut Vec<[f32; 3]>| {
+        let k = (a.min(b), a.max(b));
+        *mid.entry(k).or_insert_with(|| {
+            let (p, q) = (pos[a as usize], pos[b as usize]);
+            pos.push([
+                (p[0] + q[0]) / 2.0,
+                (p[1] + q[1]) / 2.0,
+                (p[2] + q[2]) / 2.0,
+            ]);
+            (pos.len() - 1) as u32
+        })
+    };
+    for f in &m.faces {
+        let [a, b, c] = *f;
+        let ab = edge(a, b, &mut pos);
+        let bc = edge(b, c, &mut pos);
+        let ca = edge(c, a, &mut pos);
+        faces.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
+    }
+    Mesh::from_triangles(pos, faces)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() -> densify::Result<()> {
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let mut take = |flag: &str, default: usize| -> usize {
+        match args.iter().position(|a| a == flag) {
+            Some(i) => {
+                let v = args[i + 1].parse().expect("a number");
+                args.drain(i..=i + 1);
+                v
+            }
+            None => default,
+        }
+    };
+    let levels = take("--subdivide", 0);
+    let runs = take("--runs", 3);
+    for path in &args {
+        let mut mesh = densify::mesh::io::read(std::path::Path::new(path))?;
+        mesh.weld_by_position();
+        for level in 0..=levels {
+            if level > 0 {
+                mesh = subdivide(&Mesh::from_triangles(
+                    mesh.positions.clone(),
+                    mesh.welded_faces(),
+                ));
+            }
+            for cloud in [SparseCloud::RandomVertices, SparseCloud::Decimate] {
+                let det = NgDetector::new(NgOptions {
+                    sparse_cloud: cloud,
+                    ..NgOptions::default()
+                });
+                let mut total = Vec::new();
+                let mut stages: Vec<Vec<f64>> = Vec::new();
+                let mut names = Vec::new();
+                let mut points = 0;
+                for _ in 0..runs {
+                    let d = det.detect(&mesh)?;
+                    total.push(d.seconds);
+                    names = d.stages.iter().map(|s| s.0.clone()).collect();
+                    stages.resize(d.stages.len(), Vec::new());
+                    for (k, s) in d.stages.iter().enumerate() {
+                        stages[k].push(s.1);
+                    }
+                    points = d.vertices.len();
+                }
+                let parts: Vec<String> = names
+                    .iter()
+                    .zip(stages)
+                    .map(|(n, v)| format!("{n} {:.1}", 1e3 * median(v)))
+                    .collect();
+                println!(
+                    "{path} x{level}: {} faces, {cloud:?}: total {:.1} ms ({}), {points} points",
+                    mesh.face_count(),
+                    1e3 * median(total),
+                    parts.join(", ")
+                );
+            }
+        }
+    }
+    Ok(())
+}

@@ -7,7 +7,7 @@
 //! interest points).
 //!
 //! - [`chl_edges`]: for every surface sample, the edge between its nearest and
-//!   second-nearest node (k-d tree, ties by node index). Only nodes whose Voronoi cells
+//!   second-nearest node (exact grid search, ties by node index). Only nodes whose Voronoi cells
 //!   touch on the surface are joined, so a closed object is never tessellated through its
 //!   interior or from front to back.
 //! - [`delaunay2d_edges`]: 2D Delaunay of the nodes projected on their principal plane —
@@ -16,11 +16,9 @@
 //!   with at least one edge of length ≤ τ, rule R2 every node all of whose edges are ≤ τ.
 //!   Nodes without edges are never marked.
 
-use kiddo::immutable::float::kdtree::ImmutableKdTree;
-use kiddo::SquaredEuclidean;
+use super::grid::PointGrid;
 use serde::{Deserialize, Serialize};
 use spade::{DelaunayTriangulation, Point2, Triangulation};
-use std::num::NonZeroUsize;
 
 /// Which graph is built on the trained nodes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -48,16 +46,14 @@ pub fn chl_edges(nodes: &[[f32; 3]], samples: &[[f32; 3]]) -> Vec<[u32; 2]> {
     if nodes.len() < 2 {
         return Vec::new();
     }
-    let tree: ImmutableKdTree<f32, u32, 3, 32> = ImmutableKdTree::new_from_slice(nodes);
-    let qty = NonZeroUsize::new(2).expect("non-zero");
-    let mut edges = Vec::with_capacity(samples.len());
-    for s in samples {
-        let mut nn = tree.nearest_n::<SquaredEuclidean>(s, qty);
-        // Exact ties by node index, so the graph does not depend on the tree layout.
-        nn.sort_by(|a, b| a.distance.total_cmp(&b.distance).then(a.item.cmp(&b.item)));
-        let (a, b) = (nn[0].item, nn[1].item);
-        edges.push(if a < b { [a, b] } else { [b, a] });
-    }
+    let grid = PointGrid::new(nodes, 2.0);
+    let mut edges: Vec<[u32; 2]> = samples
+        .iter()
+        .filter_map(|s| match grid.nearest::<2>(s) {
+            [Some((_, a)), Some((_, b))] => Some(if a < b { [a, b] } else { [b, a] }),
+            _ => None,
+        })
+        .collect();
     edges.sort_unstable();
     edges.dedup();
     edges

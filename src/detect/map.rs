@@ -1,10 +1,8 @@
-//! Mapping points to their nearest mesh vertex (Euclidean), with a k-d tree over the
-//! candidate vertices. Ties go to the lower vertex index.
+//! Mapping points to their nearest mesh vertex (Euclidean), with an exact uniform-grid
+//! search over the candidate vertices. Ties go to the lower vertex index.
 
+use super::grid::PointGrid;
 use crate::Mesh;
-use kiddo::immutable::float::kdtree::ImmutableKdTree;
-use kiddo::SquaredEuclidean;
-use std::num::NonZeroUsize;
 
 /// For each point, the nearest vertex among `candidates` (vertex indices of `mesh`);
 /// the result is sorted and deduplicated. Empty when `candidates` is empty.
@@ -16,22 +14,11 @@ pub fn nearest_vertices(mesh: &Mesh, candidates: &[u32], points: &[[f32; 3]]) ->
         .iter()
         .map(|&v| mesh.positions[v as usize])
         .collect();
-    let tree: ImmutableKdTree<f32, u32, 3, 32> = ImmutableKdTree::new_from_slice(&pos);
-    let qty = NonZeroUsize::new(2.min(pos.len())).expect("non-zero");
+    // `candidates` ascending, so the grid's tie rule (lower slot) is lower vertex index.
+    let grid = PointGrid::new(&pos, 4.0);
     let mut out: Vec<u32> = points
         .iter()
-        .map(|p| {
-            let nn = tree.nearest_n::<SquaredEuclidean>(p, qty);
-            let best = nn
-                .iter()
-                .min_by(|a, b| {
-                    a.distance
-                        .total_cmp(&b.distance)
-                        .then(candidates[a.item as usize].cmp(&candidates[b.item as usize]))
-                })
-                .expect("at least one neighbour");
-            candidates[best.item as usize]
-        })
+        .filter_map(|p| grid.nearest::<1>(p)[0].map(|(_, i)| candidates[i as usize]))
         .collect();
     out.sort_unstable();
     out.dedup();

@@ -14,8 +14,10 @@
 //! - [`graph`]: tessellation of the node map (competitive Hebbian graph, 2D Delaunay) and the
 //!   interest-node rules.
 //! - [`map`]: nearest-vertex mapping of points to the mesh.
+//! - [`grid`]: exact 1- and 2-nearest-neighbour search on a uniform grid.
 
 pub mod graph;
+pub mod grid;
 pub mod map;
 pub mod ng;
 pub mod random;

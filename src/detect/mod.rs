@@ -14,8 +14,10 @@
 //! - [`graph`]: tessellation of the node map (competitive Hebbian graph, 2D Delaunay) and the
 //!   interest-node rules.
 //! - [`map`]: nearest-vertex mapping of points to the mesh.
+//! - [`grid`]: exact 1- and 2-nearest-neighbour search on a uniform grid.
 
 pub mod graph;
+pub mod grid;
 pub mod map;
 pub mod ng;
 pub mod random;
@@ -46,6 +48,8 @@ pub struct Detection {
     pub interest_nodes: Vec<u32>,
     /// Wall-clock seconds the detection took.
     pub seconds: f64,
+    /// Seconds per stage, in order (for profiles; empty when the detector has no stages).
+    pub stages: Vec<(String, f64)>,
 }
 
 impl Detection {
@@ -68,6 +72,7 @@ impl Detection {
             nodes: Vec::new(),
             interest_nodes: Vec::new(),
             seconds: 0.0,
+            stages: Vec::new(),
         }
     }
 }

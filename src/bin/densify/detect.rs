@@ -1,7 +1,6 @@
 //! `densify detect MESH [--detector ng] [--nodes N] [--seed S] [-o points.json] [--json]`.
 
-use crate::load;
-use densify::detect::graph::{InterestRule, Tessellation};
+use densify::detect::graph::{InterestRule, Output, Tessellation};
 use densify::detect::sampling::SparseCloud;
 use densify::detect::{Detection, Detector, NgDetector, NgOptions, RandomDetector};
 use densify::{Error, Result};
@@ -25,7 +24,7 @@ pub struct DetectorArgs {
     /// Training length in epochs (t_max = epochs · NS).
     #[arg(long)]
     pub epochs: Option<f64>,
-    /// Initial neighbourhood range λ_i (default ND/2).
+    /// Initial neighbourhood range λ_i (default 10).
     #[arg(long)]
     pub lambda_i: Option<f64>,
     /// Rank truncation bound δ (0 = exact rule).
@@ -37,6 +36,9 @@ pub struct DetectorArgs {
     /// Interest-node rule: r1 (one short edge) or r2 (all edges short).
     #[arg(long, value_parser = ["r1", "r2"])]
     pub rule: Option<String>,
+    /// Output every interest node (nodes) or one per dense region (clusters).
+    #[arg(long, value_parser = ["nodes", "clusters"])]
+    pub output: Option<String>,
     /// Number of points of the random detector (default: as many as ng finds).
     #[arg(long)]
     pub count: Option<usize>,
@@ -61,8 +63,8 @@ impl DetectorArgs {
         if let Some(e) = self.epochs {
             o.epochs = e;
         }
-        if self.lambda_i.is_some() {
-            o.lambda_i = self.lambda_i;
+        if let Some(l) = self.lambda_i {
+            o.lambda_i = l;
         }
         if let Some(t) = self.truncation {
             o.truncation = t;
@@ -79,6 +81,13 @@ impl DetectorArgs {
                 InterestRule::R2
             } else {
                 InterestRule::R1
+            };
+        }
+        if let Some(r) = &self.output {
+            o.output = if r == "clusters" {
+                Output::Clusters
+            } else {
+                Output::Nodes
             };
         }
         o
@@ -177,7 +186,7 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let mesh = load::read(&args.mesh)?;
+    let mesh = densify::mesh::io::read(&args.mesh)?;
     let det = args.opts.build(&args.detector, &[], Some(&mesh))?;
     let d = det.detect(&mesh)?;
     let doc = to_json(&d);

@@ -7,7 +7,6 @@ use std::process::ExitCode;
 mod detect;
 mod info;
 mod ipbench;
-mod load;
 mod metro;
 mod simplify;
 

@@ -311,6 +311,40 @@ inline densify_metro_result metro(const mesh &reference, const mesh &approximati
     return metro(reference.get(), approximation.get(), options);
 }
 
+/// A built LOD set (finest level first); level meshes live as long as the set.
+class lod_set {
+public:
+    explicit lod_set(densify_lod_set *owned) noexcept : h_(owned) {}
+    std::size_t size() const noexcept { return densify_lod_set_level_count(h_.get()); }
+    /// Counts and errors of level `i`.
+    densify_lod_level level(std::size_t i) const {
+        densify_lod_level l{};
+        l.size = sizeof l;
+        check(densify_lod_set_level(h_.get(), i, &l));
+        return l;
+    }
+    /// A copy of level `i`'s mesh.
+    densify::mesh mesh(std::size_t i) const {
+        const densify_mesh *m = densify_lod_set_level_mesh(h_.get(), i);
+        if (!m) throw error(DENSIFY_ERROR_INVALID_ARGUMENT, "LOD level out of range");
+        densify_mesh *copy = nullptr;
+        check(densify_mesh_clone(m, &copy));
+        return densify::mesh(copy);
+    }
+    /// Writes all levels as one glTF MSFT_lod chain (.glb or .gltf).
+    void save_gltf(const std::string &path) const { check(densify_lod_set_save_gltf(h_.get(), path.c_str())); }
+
+private:
+    detail::handle<densify_lod_set, densify_lod_set_free> h_;
+};
+
+/// Builds the LOD set of a mesh (defaults: 4 predicted levels).
+inline lod_set build_lods(const mesh &m, const densify_lod_options &options = densify_lod_options_default()) {
+    densify_lod_set *s = nullptr;
+    check(densify_lod_build(m.get(), &options, &s));
+    return lod_set(s);
+}
+
 /// The library's version string.
 inline std::string version() { return densify_version(); }
 

@@ -166,10 +166,33 @@ static comparison compare_with_decimater(const omtest::named_mesh &nm, double ra
     return c;
 }
 
+/// The LOD set of the C API: every level manifold for OpenMesh, at its budget, with
+/// its frozen faces kept.
+static void check_lod_set(const omtest::named_mesh &nm) {
+    densify::mesh d = to_densify(nm.mesh);
+    densify_lod_options o = densify_lod_options_default();
+    o.nodes = 100;
+    o.seed = 1;
+    o.rings = 1;
+    auto set = densify::build_lods(d, o);
+    CHECK(set.size() >= 1);
+    for (std::size_t i = 0; i < set.size(); i++) {
+        auto lv = set.level(i);
+        TriMesh om;
+        bool manifold = openmesh_manifold(set.mesh(i), om);
+        CHECK(manifold);
+        CHECK(om.n_faces() == lv.faces && lv.faces <= lv.target_faces && lv.faces + 2 >= lv.target_faces);
+        std::printf("lod %-13s LOD%zu %5zu faces (target %5zu, ring %u, %4zu frozen) Hausdorff %.4f%% manifold %s\n",
+                    nm.name.c_str(), i, lv.faces, lv.target_faces, lv.ring, lv.frozen_faces,
+                    100 * lv.hausdorff / lv.bbox_diagonal, manifold ? "yes" : "NO");
+    }
+}
+
 int main() {
     auto meshes = test_meshes();
     for (const auto &nm : meshes) check_info(nm);
     for (const auto &nm : meshes) check_simplify_with_frozen(nm);
+    check_lod_set(meshes[0]);
 
     std::printf("\n%-13s %6s %6s %6s   %-21s %-21s\n", "mesh", "target", "F ours", "F OM",
                 "Hausdorff % diag ours/OM", "mean % diag ours/OM");

@@ -17,7 +17,7 @@ import numpy as np
 from . import _lib
 from ._lib import lib
 
-__all__ = ["DensifyError", "Mesh", "Simplified", "detect", "frozen_faces", "metro", "simplify", "version"]
+__all__ = ["DensifyError", "LodLevel", "Mesh", "Simplified", "build_lods", "detect", "frozen_faces", "metro", "simplify", "version"]
 
 
 class DensifyError(Exception):
@@ -338,3 +338,63 @@ def metro(reference, approximation, samples=0):
     r.size = ctypes.sizeof(r)
     _check(lib.densify_metro(reference._handle(), approximation._handle(), ctypes.byref(o), ctypes.byref(r)))
     return {name: getattr(r, name) for name, _ in _lib.MetroResult._fields_ if name not in ("size", "region_hausdorff", "region_samples")}
+
+
+class LodLevel:
+    """One level of :func:`build_lods`: ``mesh`` (a :class:`Mesh` copy) and the
+    level's counts and errors as attributes (``faces``, ``target_faces``, ``ring``,
+    ``frozen_faces``, ``hausdorff``, ``mean``, ``rms``, ``bbox_diagonal``,
+    ``screen_coverage``)."""
+
+    def __init__(self, mesh, info):
+        self.mesh = mesh
+        for name, _ in _lib.LodLevel._fields_:
+            if name != "size":
+                setattr(self, name, getattr(info, name))
+
+
+def build_lods(mesh, face_counts=None, levels=4, rings=0, seed=0, nodes=1500, gltf_path=None, progress=None):
+    """Builds the LOD set (finest first): neural gas interest points, nested frozen
+    rings, one simplification pass, Metro per level. ``face_counts`` (decreasing)
+    or ``levels`` predicted counts; ``rings`` 0 = the paper's rule. Optionally writes
+    all levels to ``gltf_path`` (.glb/.gltf, MSFT_lod). Returns a list of LodLevel."""
+    o = lib.densify_lod_options_default()
+    o.level_count = levels
+    o.rings = rings
+    o.seed = seed
+    o.nodes = nodes
+    counts = None
+    if face_counts is not None:
+        counts = (_lib.c_size * len(face_counts))(*face_counts)
+        o.face_counts = ctypes.cast(counts, ctypes.POINTER(_lib.c_size))
+        o.face_counts_len = len(face_counts)
+    errors = []
+    if progress is not None:
+
+        def cb(_user, fraction):
+            try:
+                return bool(progress(fraction))
+            except BaseException as e:  # never let an exception unwind through C
+                errors.append(e)
+                return False
+
+        o.progress = _lib.PROGRESS_FN(cb)
+    s = ctypes.c_void_p()
+    status = lib.densify_lod_build(mesh._handle(), ctypes.byref(o), ctypes.byref(s))
+    if errors:
+        raise errors[0]
+    _check(status)
+    try:
+        out = []
+        for i in range(lib.densify_lod_set_level_count(s)):
+            info = _lib.LodLevel()
+            info.size = ctypes.sizeof(info)
+            _check(lib.densify_lod_set_level(s, i, ctypes.byref(info)))
+            copy = ctypes.c_void_p()
+            _check(lib.densify_mesh_clone(lib.densify_lod_set_level_mesh(s, i), ctypes.byref(copy)))
+            out.append(LodLevel(Mesh(copy.value), info))
+        if gltf_path is not None:
+            _check(lib.densify_lod_set_save_gltf(s, os.fsencode(gltf_path)))
+        return out
+    finally:
+        lib.densify_lod_set_free(s)

@@ -197,6 +197,43 @@ class MetroResult(ctypes.Structure):
     ]
 
 
+class LodOptions(ctypes.Structure):
+    """densify_lod_options."""
+
+    _fields_ = [
+        ("size", c_size),
+        ("level_count", c_size),
+        ("face_counts", ctypes.POINTER(c_size)),
+        ("face_counts_len", c_size),
+        ("rings", ctypes.c_uint32),
+        ("seed", ctypes.c_uint64),
+        ("nodes", c_size),
+        ("strict_freeze", ctypes.c_bool),
+        ("metro_samples", ctypes.c_uint64),
+        ("pixel_error", ctypes.c_double),
+        ("screen_height", ctypes.c_double),
+        ("progress", PROGRESS_FN),
+        ("progress_user_data", ctypes.c_void_p),
+    ]
+
+
+class LodLevel(ctypes.Structure):
+    """densify_lod_level."""
+
+    _fields_ = [
+        ("size", c_size),
+        ("target_faces", c_size),
+        ("faces", c_size),
+        ("ring", ctypes.c_uint32),
+        ("frozen_faces", c_size),
+        ("hausdorff", ctypes.c_double),
+        ("mean", ctypes.c_double),
+        ("rms", ctypes.c_double),
+        ("bbox_diagonal", ctypes.c_double),
+        ("screen_coverage", ctypes.c_double),
+    ]
+
+
 BUFFER_POSITIONS, BUFFER_NORMALS, BUFFER_UVS = 0, 1, 2
 ORIGIN_VERTICES, ORIGIN_FACES, ORIGIN_FROZEN_FACES = 0, 1, 2
 DETECTORS = {"ng": 0, "random": 1}
@@ -252,3 +289,11 @@ _sig("densify_simplified_origin", st, vp, ctypes.c_uint32, ctypes.POINTER(c_u32_
 _sig("densify_simplified_free", None, vp)
 _sig("densify_metro_options_default", MetroOptions)
 _sig("densify_metro", st, vp, vp, ctypes.POINTER(MetroOptions), ctypes.POINTER(MetroResult))
+_sig("densify_lod_options_default", LodOptions)
+_sig("densify_lod_build", st, vp, ctypes.POINTER(LodOptions), ctypes.POINTER(vp))
+_sig("densify_lod_set_level_count", c_size, vp)
+_sig("densify_lod_set_level_mesh", vp, vp, c_size)
+_sig("densify_lod_set_level", st, vp, c_size, ctypes.POINTER(LodLevel))
+_sig("densify_lod_set_detection", vp, vp)
+_sig("densify_lod_set_save_gltf", st, vp, ctypes.c_char_p)
+_sig("densify_lod_set_free", None, vp)

@@ -24,6 +24,7 @@ def grid(n, bump=0.0):
 
 def test_struct_sizes_match_the_library():
     for default, struct in [
+        (_lib.lib.densify_lod_options_default, _lib.LodOptions),
         (_lib.lib.densify_detect_options_default, _lib.DetectOptions),
         (_lib.lib.densify_simplify_options_default, _lib.SimplifyOptions),
         (_lib.lib.densify_metro_options_default, _lib.MetroOptions),
@@ -96,3 +97,19 @@ def test_progress_can_cancel_and_exceptions_propagate():
 
     with pytest.raises(KeyError):
         densify.simplify(m, target_faces=100, progress=boom)
+
+
+def test_lod_set_with_given_counts(tmp_path):
+    m = grid(60, bump=0.2)  # 6962 faces
+    levels = densify.build_lods(m, face_counts=[3000, 2000, 1200], rings=1, nodes=30, seed=2,
+                                gltf_path=tmp_path / "lods.glb")
+    assert [lv.target_faces for lv in levels] == [3000, 2000, 1200]
+    for lv in levels:
+        assert lv.target_faces - 2 <= lv.faces <= lv.target_faces
+        assert lv.mesh.face_count == lv.faces and lv.ring == 1 and lv.frozen_faces > 0
+    # coarser levels are no more accurate than finer ones
+    assert levels[0].hausdorff <= levels[-1].hausdorff
+    assert (tmp_path / "lods.glb").stat().st_size > 0
+    with pytest.raises(densify.DensifyError) as e:
+        densify.build_lods(m, face_counts=[2000, 3000], nodes=30)
+    assert e.value.status == "DENSIFY_ERROR_INVALID_ARGUMENT"

@@ -8,6 +8,8 @@ mod detect;
 mod info;
 mod ipbench;
 mod load;
+mod lod;
+mod train;
 
 /// Level-of-detail sets that keep what matters.
 #[derive(Parser)]
@@ -25,6 +27,10 @@ enum Command {
     Detect(detect::Args),
     /// Score detectors on the human-marked interest point benchmark.
     Ipbench(ipbench::Args),
+    /// Build an LOD set (default: of the embedded sample mesh, into ./lods/).
+    Lod(lod::Args),
+    /// Train the LOD face-count predictor on a set of meshes.
+    Train(train::Args),
 }
 
 fn main() -> ExitCode {
@@ -41,6 +47,8 @@ fn main() -> ExitCode {
         Command::Info(a) => info::run(a),
         Command::Detect(a) => detect::run(a),
         Command::Ipbench(a) => ipbench::run(a),
+        Command::Train(a) => train::run(a),
+        Command::Lod(a) => lod::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,171 @@
+//! `densify lod [MESH] [-o DIR] [--format glb|gltf|obj] [--levels K] [--faces a,b,c,d]
+//! [--ring n | n0,n1,…]`: build an LOD set and write it with its manifest.
+
+use densify::detect::NgOptions;
+use densify::lod::builder::{self, LodOptions, Stage};
+use densify::lod::manifest::{self, content_hash, Input, OutputFormat};
+use densify::lod::predictor::{ModelFile, Predictor};
+use densify::{Error, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+/// Arguments of `densify lod`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Input mesh (default: the embedded sample mesh, the Stanford Bunny).
+    pub mesh: Option<PathBuf>,
+    /// Output folder.
+    #[arg(short, long, default_value = "lods")]
+    pub output: PathBuf,
+    /// Output format: glb, gltf or obj.
+    #[arg(long, default_value = "glb")]
+    pub format: String,
+    /// Base name of the output files (default: the input's file stem).
+    #[arg(long)]
+    pub name: Option<String>,
+    /// Number of levels when face counts are predicted.
+    #[arg(long, default_value_t = 4)]
+    pub levels: usize,
+    /// Face counts, finest first, comma separated (default: predicted).
+    #[arg(long, value_delimiter = ',')]
+    pub faces: Option<Vec<usize>>,
+    /// Ring size for all levels, or one per level, comma separated (default: the
+    /// paper's rule by face count).
+    #[arg(long, value_delimiter = ',')]
+    pub ring: Option<Vec<usize>>,
+    /// Face-count model file (default: the embedded model).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Seed of the neural gas detector.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Neural gas nodes.
+    #[arg(long, default_value_t = NgOptions::default().nodes)]
+    pub nodes: usize,
+    /// Metro samples per direction per level (default: 10 × the larger face count).
+    #[arg(long)]
+    pub metro_samples: Option<u64>,
+    /// Print the manifest as JSON instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs the command.
+pub fn run(args: Args) -> Result<()> {
+    let format = OutputFormat::parse(&args.format)?;
+    let (mesh, input_name, hash, stem) = match &args.mesh {
+        Some(p) => {
+            let bytes = std::fs::read(p).map_err(|source| Error::Io { path: p.clone(), source })?;
+            let mesh = densify::mesh::io::read_bytes(&bytes, p)?;
+            let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "mesh".into());
+            (mesh, p.display().to_string(), content_hash(&bytes), stem)
+        }
+        None => (
+            densify::sample::bunny(),
+            "sample:bunny".to_string(),
+            content_hash(densify::sample::BUNNY_PLY),
+            "bunny".to_string(),
+        ),
+    };
+    let name = args.name.clone().unwrap_or(stem);
+    let predictor = match &args.model {
+        Some(p) => Predictor::Model(Box::new(ModelFile::read(p)?)),
+        None => Predictor::embedded()?,
+    };
+    let opts = LodOptions {
+        levels: args.levels,
+        faces: args.faces.clone(),
+        rings: args.ring.clone(),
+        detector: NgOptions { seed: args.seed, nodes: args.nodes, ..NgOptions::default() },
+        metro_samples: args.metro_samples,
+        ..LodOptions::default()
+    };
+    let bar = if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(1000);
+        b.set_style(
+            ProgressStyle::with_template("{spinner} {msg:<28} [{bar:30}] {elapsed}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let set = builder::build(&mesh, &opts, &predictor, &mut |stage| {
+        if let Some(b) = &bar {
+            match stage {
+                Stage::Detect => b.set_message("detecting interest points"),
+                Stage::Simplify { level, done } => {
+                    b.set_message(format!("simplifying to LOD{level}"));
+                    b.set_position((done * 1000.0) as u64);
+                }
+                Stage::Measure { level } => b.set_message(format!("measuring LOD{level}")),
+            }
+        }
+        true
+    });
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let set = set?;
+    let settings = serde_json::json!({
+        "levels": set.levels.len(),
+        "faces": args.faces,
+        "ring": args.ring,
+        "format": args.format.to_ascii_lowercase(),
+        "model": args.model.as_ref().map(|p| p.display().to_string()).unwrap_or_else(|| "embedded".into()),
+        "detector_seed": args.seed,
+        "nodes": args.nodes,
+        "metro_samples": args.metro_samples,
+        "pixel_error": opts.pixel_error,
+        "screen_height": opts.screen_height,
+        "max_frozen_share": builder::MAX_FROZEN_SHARE,
+        "simplify": format!("{:?}", opts.simplify),
+    });
+    let input = Input {
+        name: input_name,
+        faces: mesh.face_count(),
+        vertices: mesh.vertex_count(),
+        content_hash: hash,
+    };
+    let m = manifest::write_set(&set, &args.output, &name, format, input, settings)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&m).expect("manifest serialises"));
+        return Ok(());
+    }
+    println!(
+        "{}: {} faces, {} interest points ({:.1} s), face counts: {}",
+        m.input.name,
+        m.input.faces,
+        m.interest_points,
+        set.timings.detect,
+        match &set.face_source {
+            densify::lod::predictor::FaceSource::Given => "given".to_string(),
+            densify::lod::predictor::FaceSource::Predicted { estimator, .. } => format!("predicted ({estimator})"),
+            densify::lod::predictor::FaceSource::Midpoints { reason } => format!("sub-range midpoints ({reason})"),
+        }
+    );
+    println!("{:<5} {:>7} {:>4} {:>7} {:>11} {:>11} {:>8} {:>7}", "level", "faces", "ring", "frozen", "mean err", "hausdorff", "switch", "time s");
+    for l in &m.levels {
+        println!(
+            "LOD{:<2} {:>7} {:>4} {:>7} {:>10.5}% {:>10.4}% {:>8.3} {:>7.2}",
+            l.level,
+            l.faces,
+            l.ring,
+            l.frozen_faces,
+            100.0 * l.error.relative.forward.mean,
+            100.0 * l.error.relative.hausdorff,
+            l.screen_coverage,
+            l.simplify_seconds + l.metro_seconds
+        );
+    }
+    println!(
+        "errors relative to the bounding-box diagonal; total {:.1} s; wrote {} + {}.lod.json to {}",
+        set.timings.total,
+        m.files.join(", "),
+        name,
+        args.output.display()
+    );
+    Ok(())
+}

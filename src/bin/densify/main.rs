@@ -10,6 +10,7 @@ mod ipbench;
 mod load;
 mod lod;
 mod train;
+mod metro;
 
 /// Level-of-detail sets that keep what matters.
 #[derive(Parser)]
@@ -31,6 +32,8 @@ enum Command {
     Lod(lod::Args),
     /// Train the LOD face-count predictor on a set of meshes.
     Train(train::Args),
+    /// Metro error (max, mean, RMS, Hausdorff) of mesh B against the reference mesh A.
+    Metro(metro::Args),
 }
 
 fn main() -> ExitCode {
@@ -49,6 +52,7 @@ fn main() -> ExitCode {
         Command::Ipbench(a) => ipbench::run(a),
         Command::Train(a) => train::run(a),
         Command::Lod(a) => lod::run(a),
+        Command::Metro(a) => metro::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

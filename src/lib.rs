@@ -8,6 +8,8 @@
 //!
 //! - [`mesh`]: the indexed triangle mesh, topology, rings, validation and file formats.
 //!   Knows no algorithm.
+//! - [`detect`]: interest-point detectors (neural gas, random baseline) behind one trait.
+//! - [`ipbench`]: the human-marked interest point benchmark (FNE, FPE, WME).
 //! - [`metro`]: Metro surface error (sampling, BVH closest points, statistics) between
 //!   a reference mesh and an approximation.
 //! - [`detect`]: interest-point detectors (neural gas, random baseline) behind one trait.

@@ -7,7 +7,7 @@
 //! interest points).
 //!
 //! - [`chl_edges`]: for every surface sample, the edge between its nearest and
-//!   second-nearest node (k-d tree, ties by node index). Only nodes whose Voronoi cells
+//!   second-nearest node (exact grid search, ties by node index). Only nodes whose Voronoi cells
 //!   touch on the surface are joined, so a closed object is never tessellated through its
 //!   interior or from front to back.
 //! - [`delaunay2d_edges`]: 2D Delaunay of the nodes projected on their principal plane —
@@ -16,11 +16,9 @@
 //!   with at least one edge of length ≤ τ, rule R2 every node all of whose edges are ≤ τ.
 //!   Nodes without edges are never marked.
 
-use kiddo::immutable::float::kdtree::ImmutableKdTree;
-use kiddo::SquaredEuclidean;
+use super::grid::PointGrid;
 use serde::{Deserialize, Serialize};
 use spade::{DelaunayTriangulation, Point2, Triangulation};
-use std::num::NonZeroUsize;
 
 /// Which graph is built on the trained nodes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -48,16 +46,14 @@ pub fn chl_edges(nodes: &[[f32; 3]], samples: &[[f32; 3]]) -> Vec<[u32; 2]> {
     if nodes.len() < 2 {
         return Vec::new();
     }
-    let tree: ImmutableKdTree<f32, u32, 3, 32> = ImmutableKdTree::new_from_slice(nodes);
-    let qty = NonZeroUsize::new(3.min(nodes.len())).expect("non-zero");
-    let mut edges = Vec::with_capacity(samples.len());
-    for s in samples {
-        let mut nn = tree.nearest_n::<SquaredEuclidean>(s, qty);
-        // Exact ties by node index, so the graph does not depend on the tree layout.
-        nn.sort_by(|a, b| a.distance.total_cmp(&b.distance).then(a.item.cmp(&b.item)));
-        let (a, b) = (nn[0].item, nn[1].item);
-        edges.push(if a < b { [a, b] } else { [b, a] });
-    }
+    let grid = PointGrid::new(nodes, 2.0);
+    let mut edges: Vec<[u32; 2]> = samples
+        .iter()
+        .filter_map(|s| match grid.nearest::<2>(s) {
+            [Some((_, a)), Some((_, b))] => Some(if a < b { [a, b] } else { [b, a] }),
+            _ => None,
+        })
+        .collect();
     edges.sort_unstable();
     edges.dedup();
     edges
@@ -139,15 +135,15 @@ fn principal_axes(pts: &[[f32; 3]]) -> ([f64; 3], [[f64; 3]; 2]) {
             let t = if theta == 0.0 { 1.0 } else { t };
             let cs = 1.0 / (t * t + 1.0).sqrt();
             let sn = t * cs;
-            for k in 0..3 {
-                let (a, b) = (c[k][p], c[k][q]);
-                c[k][p] = cs * a - sn * b;
-                c[k][q] = sn * a + cs * b;
+            for row in c.iter_mut() {
+                let (a, b) = (row[p], row[q]);
+                row[p] = cs * a - sn * b;
+                row[q] = sn * a + cs * b;
             }
+            let (rp, rq) = (c[p], c[q]);
             for k in 0..3 {
-                let (a, b) = (c[p][k], c[q][k]);
-                c[p][k] = cs * a - sn * b;
-                c[q][k] = sn * a + cs * b;
+                c[p][k] = cs * rp[k] - sn * rq[k];
+                c[q][k] = sn * rp[k] + cs * rq[k];
             }
             for row in v.iter_mut() {
                 let (a, b) = (row[p], row[q]);
@@ -206,6 +202,76 @@ pub fn interest_nodes(
     (picked, tau)
 }
 
+/// How interest nodes become output points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Output {
+    /// Every interest node (the paper's).
+    Nodes,
+    /// One node per dense region: the connected components of the interest nodes joined by
+    /// their short edges, each represented by its node of smallest mean edge length.
+    Clusters,
+}
+
+/// One representative per connected component of the subgraph of `interest` nodes and the
+/// edges of length ≤ `tau` between them: the member nearest to the component's centroid
+/// (ties by index), which is stable when the membership is. Returned ascending.
+pub fn cluster_representatives(
+    nodes: &[[f32; 3]],
+    edges: &[[u32; 2]],
+    interest: &[u32],
+    tau: f64,
+) -> Vec<u32> {
+    let n = nodes.len();
+    let p64 = |i: u32| nodes[i as usize].map(|c| c as f64);
+    let dist2 = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
+    let mut is_int = vec![false; n];
+    for &i in interest {
+        is_int[i as usize] = true;
+    }
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    fn find(p: &mut [u32], mut x: u32) -> u32 {
+        while p[x as usize] != x {
+            p[x as usize] = p[p[x as usize] as usize];
+            x = p[x as usize];
+        }
+        x
+    }
+    for e in edges {
+        if is_int[e[0] as usize]
+            && is_int[e[1] as usize]
+            && dist2(p64(e[0]), p64(e[1])).sqrt() <= tau
+        {
+            let (a, b) = (find(&mut parent, e[0]), find(&mut parent, e[1]));
+            if a != b {
+                parent[a.max(b) as usize] = a.min(b);
+            }
+        }
+    }
+    let mut sum = vec![[0f64; 4]; n];
+    for &i in interest {
+        let r = find(&mut parent, i) as usize;
+        let p = p64(i);
+        for k in 0..3 {
+            sum[r][k] += p[k];
+        }
+        sum[r][3] += 1.0;
+    }
+    let mut best: Vec<Option<(f64, u32)>> = vec![None; n];
+    for &i in interest {
+        let r = find(&mut parent, i) as usize;
+        let c = [0, 1, 2].map(|k| sum[r][k] / sum[r][3]);
+        let d = dist2(p64(i), c);
+        match best[r] {
+            Some((bd, _)) if bd <= d => {}
+            _ => best[r] = Some((d, i)),
+        }
+    }
+    let mut out: Vec<u32> = best.iter().flatten().map(|&(_, i)| i).collect();
+    out.sort_unstable();
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -238,6 +304,48 @@ mod tests {
         assert_eq!(r1, vec![0, 1, 2]);
         let (r2, _) = interest_nodes(&nodes, &edges, InterestRule::R2);
         assert_eq!(r2, vec![0, 1]);
+    }
+
+    #[test]
+    fn clusters_keep_the_central_node_of_each_region() {
+        // Two tight triples far apart, joined by one long edge: tau = (1+1+7+1+1) / 5.
+        let nodes = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [9.0, 0.0, 0.0],
+            [10.0, 0.0, 0.0],
+            [11.0, 0.0, 0.0],
+        ];
+        let edges = [[0, 1], [1, 2], [2, 3], [3, 4], [4, 5]];
+        let (int, tau) = interest_nodes(&nodes, &edges, InterestRule::R1);
+        assert_eq!(tau, 11.0 / 5.0);
+        assert_eq!(int, vec![0, 1, 2, 3, 4, 5]);
+        // Components {0,1,2} and {3,4,5}: centroids at 1 and 10.
+        assert_eq!(
+            cluster_representatives(&nodes, &edges, &int, tau),
+            vec![1, 4]
+        );
+    }
+
+    #[test]
+    fn principal_plane_of_a_tilted_grid() {
+        // Points on the plane z = x + y: the normal (1, 1, -1)/√3 is orthogonal to both
+        // leading axes.
+        let pts: Vec<[f32; 3]> = (0..100)
+            .map(|i| {
+                let (x, y) = ((i % 10) as f32, (i / 10) as f32 * 0.5);
+                [x, y, x + y]
+            })
+            .collect();
+        let (_, axes) = principal_axes(&pts);
+        let nrm = [1.0, 1.0, -1.0].map(|v: f64| v / 3f64.sqrt());
+        for a in axes {
+            let dot: f64 = (0..3).map(|k| a[k] * nrm[k]).sum();
+            let len: f64 = (0..3).map(|k| a[k] * a[k]).sum();
+            assert!(dot.abs() < 1e-9, "{a:?}");
+            assert!((len - 1.0).abs() < 1e-9);
+        }
     }
 
     #[test]

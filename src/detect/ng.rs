@@ -30,7 +30,7 @@
 //! Everything is single-threaded and seeded (ChaCha8), so a seed gives bit-identical
 //! results on any machine thread count.
 
-use super::graph::{self, InterestRule, Tessellation};
+use super::graph::{self, InterestRule, Output, Tessellation};
 use super::sampling::{self, below, SparseCloud};
 use super::{candidate_vertices, map, Detection, Detector};
 use crate::{Error, Mesh, Result};
@@ -107,7 +107,9 @@ pub fn train(data: &[[f32; 3]], p: &GasParams) -> Result<Vec<[f64; 3]>> {
     let mut xs: Vec<f32> = w.iter().map(|q| q[0] as f32).collect();
     let mut ys: Vec<f32> = w.iter().map(|q| q[1] as f32).collect();
     let mut zs: Vec<f32> = w.iter().map(|q| q[2] as f32).collect();
+    let mut bits = vec![0u32; n];
     let mut keys = vec![0u64; n];
+    let mut sub = Vec::with_capacity(n / STRIDE + 1);
     let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
     let ln_eps = (p.eps_f / p.eps_i).ln();
     let ln_lam = (p.lambda_f / p.lambda_i).ln();
@@ -122,18 +124,13 @@ pub fn train(data: &[[f32; 3]], p: &GasParams) -> Result<Vec<[f64; 3]>> {
         let eps = p.eps_i * (ln_eps * frac).exp();
         let lam = p.lambda_i * (ln_lam * frac).exp();
         let x = data[below(&mut rng, data.len())];
-        rank_keys(&xs, &ys, &zs, x, &mut keys);
+        distance_bits(&xs, &ys, &zs, x, &mut bits);
         let k = if ln_inv_delta.is_finite() {
             ((lam * ln_inv_delta).ceil() as usize).clamp(1, n)
         } else {
             n
         };
-        if k < n {
-            keys.select_nth_unstable(k - 1);
-            keys[..k].sort_unstable();
-        } else {
-            keys.sort_unstable();
-        }
+        let k = nearest_k(&bits, k, &mut sub, &mut keys);
         let q = (-1.0 / lam).exp();
         let xd = x.map(|c| c as f64);
         let mut h = eps;
@@ -155,23 +152,81 @@ pub fn train(data: &[[f32; 3]], p: &GasParams) -> Result<Vec<[f64; 3]>> {
     Ok(w)
 }
 
-/// Sort keys of all nodes for input `x`: the f32 squared distance's bits (monotone for
-/// non-negative floats) above the node index, so sorting ranks by distance, ties by index.
+/// Bits of the f32 squared distance of every node to `x`. For non-negative floats the
+/// bit patterns order like the values, so sorting `(bits << 32) | index` ranks by
+/// distance with ties broken by node index.
 #[inline]
-fn rank_keys(xs: &[f32], ys: &[f32], zs: &[f32], x: [f32; 3], keys: &mut [u64]) {
-    let n = keys.len();
+fn distance_bits(xs: &[f32], ys: &[f32], zs: &[f32], x: [f32; 3], bits: &mut [u32]) {
+    let n = bits.len();
     let (xs, ys, zs) = (&xs[..n], &ys[..n], &zs[..n]);
     for i in 0..n {
         let dx = xs[i] - x[0];
         let dy = ys[i] - x[1];
         let dz = zs[i] - x[2];
-        let d = dx * dx + dy * dy + dz * dz;
-        keys[i] = ((d.to_bits() as u64) << 32) | i as u64;
+        bits[i] = (dx * dx + dy * dy + dz * dz).to_bits();
     }
 }
 
-/// Options of the neural gas detector. Defaults are the measured choice recorded in
-/// BENCHMARKS.md ("Interest points").
+/// Stride of the subsample that estimates the k-th distance in [`nearest_k`].
+const STRIDE: usize = 16;
+
+/// Puts the `k` smallest sort keys, ascending, in `keys[..k]` and returns `k`.
+///
+/// A threshold T is estimated from every `STRIDE`-th node (a slightly generous rank in
+/// that subsample); the nodes with distance ≤ T are collected, and if there are at least
+/// `k` of them they contain the `k` smallest keys (every other node is farther than all
+/// of them), which are then selected and sorted. Otherwise all nodes are collected. The
+/// result is exactly the first `k` of the fully sorted key sequence.
+fn nearest_k(bits: &[u32], k: usize, sub: &mut Vec<u32>, keys: &mut [u64]) -> usize {
+    let n = bits.len();
+    let key = |i: usize, b: u32| ((b as u64) << 32) | i as u64;
+    if 2 * k >= n {
+        for (i, (&b, out)) in bits.iter().zip(keys.iter_mut()).enumerate() {
+            *out = key(i, b);
+        }
+        keys.select_nth_unstable(k - 1);
+        keys[..k].sort_unstable();
+        return k;
+    }
+    sub.clear();
+    sub.extend(bits.iter().step_by(STRIDE));
+    let r = (k * 3 / (2 * STRIDE) + 2).min(sub.len() - 1);
+    let (_, &mut t, _) = sub.select_nth_unstable(r);
+    let mut m = 0;
+    for (i, &b) in bits.iter().enumerate() {
+        keys[m] = key(i, b);
+        m += (b <= t) as usize;
+    }
+    if m < k {
+        for (i, (&b, out)) in bits.iter().zip(keys.iter_mut()).enumerate() {
+            *out = key(i, b);
+        }
+        m = n;
+    }
+    let cand = &mut keys[..m];
+    if m > k {
+        cand.select_nth_unstable(k - 1);
+    }
+    cand[..k].sort_unstable();
+    k
+}
+
+/// Options of the neural gas detector.
+///
+/// The defaults were chosen on the interest point benchmark (dataset B, σ index 2,
+/// n ≥ 8, 33 models; BENCHMARKS.md "Interest points" has the full table), judged by the
+/// margin over the same number of random vertices:
+///
+/// | sparse cloud, rule, output | points | FNE at r = .03 / .05 / .08 (random) |
+/// |---|---|---|
+/// | U1, R1, nodes (paper, literal) | 1239 | .039 .000 .000 (.011 .000 .000) |
+/// | U1, R2, nodes | 309 | .224 .066 .017 (.361 .068 .010) |
+/// | U2, R2, nodes | 353 | .093 .024 .008 (.305 .040 .002) |
+/// | **U2, R2, clusters** | 104 | .345 .141 .068 (.654 .335 .103) |
+///
+/// (λ_i = 10, 5 epochs; with λ_i = N/2: .564 .336 .175 against .686 .395 .176.) R1 marks
+/// ~90 % of the nodes, so it cannot beat random; one point per dense region beats random
+/// at every radius and gives a count that leaves room for the frozen n-rings of an LOD.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct NgOptions {
@@ -180,17 +235,18 @@ pub struct NgOptions {
     pub nodes: usize,
     /// Size NS of the sparse cloud (default `None` = 3·ND, capped at the vertex count).
     pub sparse_points: Option<usize>,
-    /// How the sparse cloud is drawn (default U1, random vertices).
+    /// How the sparse cloud is drawn (default U2, quadric decimation).
     pub sparse_cloud: SparseCloud,
     /// Initial step size ε_i (default 0.5).
     pub eps_i: f64,
     /// Final step size ε_f (default 0.005).
     pub eps_f: f64,
-    /// Initial neighbourhood range λ_i (default `None` = N/2, the SOM Toolbox value).
-    pub lambda_i: Option<f64>,
+    /// Initial neighbourhood range λ_i (default 10, the Martinetz et al. 1993 value; the
+    /// SOM Toolbox's N/2 measured worse and is ~3× slower).
+    pub lambda_i: f64,
     /// Final neighbourhood range λ_f (default 0.01).
     pub lambda_f: f64,
-    /// Training length in epochs, t_max = epochs · NS (default 20).
+    /// Training length in epochs, t_max = epochs · NS (default 5).
     pub epochs: f64,
     /// Training length in steps; overrides `epochs` when set.
     pub steps: Option<usize>,
@@ -202,8 +258,11 @@ pub struct NgOptions {
     pub tessellation: Tessellation,
     /// Surface samples per node for the CHL graph (default 50).
     pub samples_per_node: usize,
-    /// Interest-node rule (default R1, the paper's).
+    /// Interest-node rule (default R2; R1, the paper's literal rule, marks ~90 % of the
+    /// nodes).
     pub rule: InterestRule,
+    /// Every interest node, or one per dense region (default: one per region).
+    pub output: Output,
 }
 
 impl Default for NgOptions {
@@ -211,18 +270,19 @@ impl Default for NgOptions {
         NgOptions {
             nodes: 1500,
             sparse_points: None,
-            sparse_cloud: SparseCloud::RandomVertices,
+            sparse_cloud: SparseCloud::Decimate,
             eps_i: 0.5,
             eps_f: 0.005,
-            lambda_i: None,
+            lambda_i: 10.0,
             lambda_f: 0.01,
-            epochs: 20.0,
+            epochs: 5.0,
             steps: None,
             seed: 0,
             truncation: 1e-12,
             tessellation: Tessellation::Chl,
             samples_per_node: 50,
-            rule: InterestRule::R1,
+            rule: InterestRule::R2,
+            output: Output::Clusters,
         }
     }
 }
@@ -299,6 +359,14 @@ impl Detector for NgDetector {
             );
         }
         let cloud = sampling::sparse_cloud(mesh, &cand, ns, o.sparse_cloud, o.seed)?;
+        // Decimation may leave a few vertices more or fewer than asked.
+        let ns = cloud.len();
+        if ns < 3 {
+            return Err(Error::input(format!(
+                "neural gas: sparse cloud of {ns} points is too small"
+            )));
+        }
+        let nodes = nodes.min((ns - 1) / 2).max(1);
         let cloud_pos: Vec<[f32; 3]> = cloud.iter().map(|&v| mesh.positions[v as usize]).collect();
         let (c, r) = normaliser(&cloud_pos);
         let to_unit = |p: &[f32; 3]| -> [f32; 3] {
@@ -316,13 +384,15 @@ impl Detector for NgDetector {
             nodes,
             eps_i: o.eps_i,
             eps_f: o.eps_f,
-            lambda_i: o.lambda_i.unwrap_or(nodes as f64 / 2.0),
+            lambda_i: o.lambda_i,
             lambda_f: o.lambda_f,
             steps,
             seed: o.seed,
             truncation: o.truncation,
         };
+        let t_cloud = start.elapsed().as_secs_f64();
         let w = train(&data, &params)?;
+        let t_train = start.elapsed().as_secs_f64();
         let unit_nodes: Vec<[f32; 3]> = w.iter().map(|q| q.map(|v| v as f32)).collect();
         let edges = match o.tessellation {
             Tessellation::Chl => {
@@ -335,7 +405,10 @@ impl Detector for NgDetector {
             }
             Tessellation::Delaunay2d => graph::delaunay2d_edges(&unit_nodes),
         };
-        let (interest, tau) = graph::interest_nodes(&unit_nodes, &edges, o.rule);
+        let (mut interest, tau) = graph::interest_nodes(&unit_nodes, &edges, o.rule);
+        if o.output == Output::Clusters {
+            interest = graph::cluster_representatives(&unit_nodes, &edges, &interest, tau);
+        }
         let world_nodes: Vec<[f32; 3]> = w
             .iter()
             .map(|q| {
@@ -347,7 +420,16 @@ impl Detector for NgDetector {
             })
             .collect();
         let picked: Vec<[f32; 3]> = interest.iter().map(|&i| world_nodes[i as usize]).collect();
+        let t_graph = start.elapsed().as_secs_f64();
         let vertices = map::nearest_vertices(mesh, &cand, &picked);
+        let t_end = start.elapsed().as_secs_f64();
+        log::debug!(
+            "ng: cloud {:.1} ms, gas {:.1} ms, graph {:.1} ms, mapping {:.1} ms",
+            1e3 * t_cloud,
+            1e3 * (t_train - t_cloud),
+            1e3 * (t_graph - t_train),
+            1e3 * (t_end - t_graph)
+        );
         let json = serde_json::json!({
             "nodes": nodes,
             "sparse_points": ns,
@@ -362,6 +444,7 @@ impl Detector for NgDetector {
             "tessellation": o.tessellation,
             "samples_per_node": o.samples_per_node,
             "rule": o.rule,
+            "output": o.output,
             "edges": edges.len(),
             "threshold": tau * r,
             "interest_nodes": interest.len(),
@@ -370,6 +453,138 @@ impl Detector for NgDetector {
         d.nodes = world_nodes;
         d.interest_nodes = interest;
         d.seconds = start.elapsed().as_secs_f64();
+        d.stages = vec![
+            ("sparse cloud".to_string(), t_cloud),
+            ("gas".to_string(), t_train - t_cloud),
+            ("tessellation".to_string(), t_graph - t_train),
+            ("mapping".to_string(), t_end - t_graph),
+        ];
         Ok(d)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `n` points from a seeded generator, uniform in `[0, sx] × [0, sy] × {0}`.
+    fn uniform(n: usize, sx: f32, sy: f32, seed: u64) -> Vec<[f32; 3]> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut u = || (rand_core::RngCore::next_u32(&mut rng) >> 8) as f32 / (1u32 << 24) as f32;
+        (0..n).map(|_| [u() * sx, u() * sy, 0.0]).collect()
+    }
+
+    fn params(nodes: usize, steps: usize) -> GasParams {
+        GasParams {
+            nodes,
+            eps_i: 0.5,
+            eps_f: 0.005,
+            lambda_i: nodes as f64 / 2.0,
+            lambda_f: 0.01,
+            steps,
+            seed: 3,
+            truncation: 1e-12,
+        }
+    }
+
+    #[test]
+    fn one_node_ends_at_the_data_mean() {
+        // Uniform on [0,1]² (σ ≈ 0.29 per axis): with ε ending at 0.005 the single node is
+        // an exponential moving average of the last few hundred inputs, whose spread is
+        // σ·√(ε/2) ≈ 0.015; 0.05 is more than three of those.
+        let data = uniform(2000, 1.0, 1.0, 1);
+        let w = train(&data, &params(1, 20_000)).unwrap();
+        let n = data.len() as f64;
+        let mean: Vec<f64> = (0..3)
+            .map(|k| data.iter().map(|p| p[k] as f64).sum::<f64>() / n)
+            .collect();
+        for k in 0..3 {
+            assert!((w[0][k] - mean[k]).abs() < 0.05, "{:?} vs {mean:?}", w[0]);
+        }
+    }
+
+    #[test]
+    fn node_density_follows_the_square_root_of_data_density() {
+        // Left half of [0,2]×[0,1] holds 4× the points of the right half. Neural gas
+        // magnification on 2D data is d/(d+2) = 1/2, so the node ratio should be near
+        // √4 = 2 (not 1, not 4). Boundary effects and a finite run: accept 1.6..2.5.
+        let mut data = uniform(4000, 1.0, 1.0, 5);
+        data.extend(
+            uniform(1000, 1.0, 1.0, 6)
+                .into_iter()
+                .map(|p| [p[0] + 1.0, p[1], 0.0]),
+        );
+        let w = train(&data, &params(90, 60_000)).unwrap();
+        let left = w.iter().filter(|q| q[0] < 1.0).count() as f64;
+        let right = w.len() as f64 - left;
+        let ratio = left / right;
+        eprintln!("node ratio {ratio} ({left} / {right})");
+        assert!(
+            (1.6..=2.5).contains(&ratio),
+            "ratio {ratio} ({left} / {right})"
+        );
+    }
+
+    #[test]
+    fn same_seed_is_bit_identical_and_truncation_stays_within_its_bound() {
+        let data = uniform(3000, 1.0, 1.0, 9);
+        let p = params(120, 8000);
+        let a = train(&data, &p).unwrap();
+        let b = train(&data, &p).unwrap();
+        assert!(a
+            .iter()
+            .zip(&b)
+            .all(|(x, y)| x.map(f64::to_bits) == y.map(f64::to_bits)));
+        let c = train(&data, &GasParams { seed: 4, ..p }).unwrap();
+        assert_ne!(a, c);
+        // Exact rule: every node ranked and updated. Truncated units would have moved by
+        // less than ε·δ·diam per step; over 8000 steps that is < 1e-8 here, far below the
+        // f32 ranking resolution, so the runs agree to that bound.
+        let exact = train(
+            &data,
+            &GasParams {
+                truncation: 0.0,
+                ..p
+            },
+        )
+        .unwrap();
+        let diff = a
+            .iter()
+            .zip(&exact)
+            .flat_map(|(x, y)| (0..3).map(move |k| (x[k] - y[k]).abs()))
+            .fold(0.0, f64::max);
+        assert!(diff < 1e-8, "max difference {diff}");
+    }
+
+    #[test]
+    fn bad_parameters_are_errors() {
+        let data = uniform(10, 1.0, 1.0, 1);
+        assert!(train(&data, &params(11, 10)).is_err());
+        assert!(train(&data, &params(0, 10)).is_err());
+        assert!(train(&[], &params(1, 10)).is_err());
+        assert!(train(
+            &data,
+            &GasParams {
+                eps_i: 1.5,
+                ..params(2, 10)
+            }
+        )
+        .is_err());
+        assert!(train(
+            &data,
+            &GasParams {
+                lambda_f: 0.0,
+                ..params(2, 10)
+            }
+        )
+        .is_err());
+        assert!(train(
+            &data,
+            &GasParams {
+                truncation: 1.0,
+                ..params(2, 10)
+            }
+        )
+        .is_err());
     }
 }

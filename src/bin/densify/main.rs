@@ -11,6 +11,8 @@ mod load;
 mod lod;
 mod train;
 mod metro;
+mod metro;
+mod simplify;
 
 /// Level-of-detail sets that keep what matters.
 #[derive(Parser)]
@@ -34,6 +36,11 @@ enum Command {
     Train(train::Args),
     /// Metro error (max, mean, RMS, Hausdorff) of mesh B against the reference mesh A.
     Metro(metro::Args),
+    /// Metro error (max, mean, RMS, Hausdorff) of mesh B against the reference mesh A.
+    Metro(metro::Args),
+    /// Simplify a mesh to a face budget by quadric edge collapse, keeping the n-ring
+    /// faces around given vertices unchanged.
+    Simplify(simplify::Args),
 }
 
 fn main() -> ExitCode {
@@ -53,6 +60,8 @@ fn main() -> ExitCode {
         Command::Train(a) => train::run(a),
         Command::Lod(a) => lod::run(a),
         Command::Metro(a) => metro::run(a),
+        Command::Metro(a) => metro::run(a),
+        Command::Simplify(a) => simplify::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

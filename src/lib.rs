@@ -21,8 +21,8 @@
 
 pub mod detect;
 pub mod error;
-pub mod lod;
 pub mod ipbench;
+pub mod lod;
 pub mod mesh;
 pub mod metro;
 pub mod sample;

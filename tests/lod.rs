@@ -25,7 +25,11 @@ fn torus(n: u32, m: u32) -> Mesh {
             let v = j as f32 / m as f32 * std::f32::consts::TAU;
             // Bumps make some regions more detailed than others.
             let r = r0 * (1.0 + 0.25 * (5.0 * u).sin().powi(8) * (2.0 * v).cos());
-            pos.push([(rr + r * v.cos()) * u.cos(), (rr + r * v.cos()) * u.sin(), r * v.sin()]);
+            pos.push([
+                (rr + r * v.cos()) * u.cos(),
+                (rr + r * v.cos()) * u.sin(),
+                r * v.sin(),
+            ]);
             nrm.push([v.cos() * u.cos(), v.cos() * u.sin(), v.sin()]);
             uv.push([i as f32 / n as f32, j as f32 / m as f32]);
             let (wi, wj) = (i % n, j % m);
@@ -56,8 +60,14 @@ fn torus(n: u32, m: u32) -> Mesh {
         faces,
         face_groups: Some(groups),
         groups: vec![
-            Group { name: "left".into(), material: Some("clay".into()) },
-            Group { name: "right".into(), material: Some("brass".into()) },
+            Group {
+                name: "left".into(),
+                material: Some("clay".into()),
+            },
+            Group {
+                name: "right".into(),
+                material: Some("brass".into()),
+            },
         ],
         weld,
         file_vertex_count: count,
@@ -67,7 +77,11 @@ fn torus(n: u32, m: u32) -> Mesh {
 fn options(faces: Option<Vec<usize>>) -> LodOptions {
     LodOptions {
         faces,
-        detector: NgOptions { nodes: 300, seed: 5, ..NgOptions::default() },
+        detector: NgOptions {
+            nodes: 300,
+            seed: 5,
+            ..NgOptions::default()
+        },
         metro_samples: Some(20_000),
         ..LodOptions::default()
     }
@@ -80,7 +94,12 @@ fn tmpdir(tag: &str) -> PathBuf {
 }
 
 fn input_of(mesh: &Mesh) -> Input {
-    Input { name: "torus".into(), faces: mesh.face_count(), vertices: mesh.vertex_count(), content_hash: "sha256:0".into() }
+    Input {
+        name: "torus".into(),
+        faces: mesh.face_count(),
+        vertices: mesh.vertex_count(),
+        content_hash: "sha256:0".into(),
+    }
 }
 
 /// Every frozen input face of every level is present in it, bit-identical.
@@ -101,7 +120,11 @@ fn assert_frozen_intact(mesh: &Mesh, set: &LodSet) {
             for k in 0..3 {
                 let a = r.mesh.positions[f[k] as usize];
                 let b = mesh.positions[mesh.faces[src][k] as usize];
-                assert_eq!(a.map(f32::to_bits), b.map(f32::to_bits), "level {li} face {src} moved");
+                assert_eq!(
+                    a.map(f32::to_bits),
+                    b.map(f32::to_bits),
+                    "level {li} face {src} moved"
+                );
             }
         }
         assert_eq!(found, want, "level {li}: frozen faces missing");
@@ -111,9 +134,19 @@ fn assert_frozen_intact(mesh: &Mesh, set: &LodSet) {
 #[test]
 fn explicit_levels_keep_frozen_faces_and_write_glb() {
     let mesh = torus(100, 50); // 10 000 faces: range [1500, 5000]
-    let set = build(&mesh, &options(Some(vec![4800, 3600, 2400, 1600])), &Predictor::Midpoints, &mut |_| true).unwrap();
+    let set = build(
+        &mesh,
+        &options(Some(vec![4800, 3600, 2400, 1600])),
+        &Predictor::Midpoints,
+        &mut |_| true,
+    )
+    .unwrap();
     assert_eq!(set.face_source, FaceSource::Given);
-    let faces: Vec<usize> = set.levels.iter().map(|l| l.result.mesh.face_count()).collect();
+    let faces: Vec<usize> = set
+        .levels
+        .iter()
+        .map(|l| l.result.mesh.face_count())
+        .collect();
     for (l, f) in set.levels.iter().zip(&faces) {
         // The simplifier stops at the target or one below it (a boundary collapse).
         assert!(*f <= l.spec.faces && *f + 2 >= l.spec.faces, "{faces:?}");
@@ -127,13 +160,25 @@ fn explicit_levels_keep_frozen_faces_and_write_glb() {
     assert!(set.levels.iter().all(|l| l.frozen_faces > 0));
     assert_frozen_intact(&mesh, &set);
     // Coarser levels are worse, and switch points fall.
-    let e: Vec<f64> = set.levels.iter().map(|l| l.error.relative.forward.mean).collect();
+    let e: Vec<f64> = set
+        .levels
+        .iter()
+        .map(|l| l.error.relative.forward.mean)
+        .collect();
     assert!(e.windows(2).all(|w| w[0] <= w[1]), "{e:?}");
     let c: Vec<f64> = set.levels.iter().map(|l| l.screen_coverage).collect();
     assert!(c.windows(2).all(|w| w[0] >= w[1]) && c[3] == 0.0, "{c:?}");
 
     let dir = tmpdir("glb");
-    let m = write_set(&set, &dir, "torus", OutputFormat::Glb, input_of(&mesh), serde_json::json!({})).unwrap();
+    let m = write_set(
+        &set,
+        &dir,
+        "torus",
+        OutputFormat::Glb,
+        input_of(&mesh),
+        serde_json::json!({}),
+    )
+    .unwrap();
     let bytes = std::fs::read(dir.join("torus.glb")).unwrap();
     let (doc, bin) = parse_glb(&bytes).unwrap();
     assert_eq!(check_gltf(&doc, &[bin.len()]).unwrap(), 4);
@@ -145,24 +190,43 @@ fn explicit_levels_keep_frozen_faces_and_write_glb() {
             assert!(p["attributes"]["NORMAL"].is_u64() && p["attributes"]["TEXCOORD_0"].is_u64());
         }
     }
-    assert_eq!(doc["nodes"][0]["extras"]["MSFT_screencoverage"].as_array().unwrap().len(), 4);
+    assert_eq!(
+        doc["nodes"][0]["extras"]["MSFT_screencoverage"]
+            .as_array()
+            .unwrap()
+            .len(),
+        4
+    );
     // Our reader (which reads every mesh of the file) sees all levels' faces.
     let back = densify::mesh::io::read(&dir.join("torus.glb")).unwrap();
     assert_eq!(back.face_count(), faces.iter().sum::<usize>());
     assert!(back.normals.is_some() && back.uvs.is_some());
     // The manifest on disk is the returned one and matches the files.
-    let on_disk: Manifest = serde_json::from_slice(&std::fs::read(dir.join("torus.lod.json")).unwrap()).unwrap();
+    let on_disk: Manifest =
+        serde_json::from_slice(&std::fs::read(dir.join("torus.lod.json")).unwrap()).unwrap();
     assert_eq!(on_disk, m);
     assert_eq!(m.files, vec!["torus.glb".to_string()]);
     assert_eq!(m.levels.iter().map(|l| l.faces).collect::<Vec<_>>(), faces);
     for (li, l) in m.levels.iter().enumerate() {
-        let idx = doc["meshes"][li]["primitives"][0]["indices"].as_u64().unwrap() as usize;
+        let idx = doc["meshes"][li]["primitives"][0]["indices"]
+            .as_u64()
+            .unwrap() as usize;
         let n0 = doc["accessors"][idx]["count"].as_u64().unwrap() as usize;
-        let idx1 = doc["meshes"][li]["primitives"][1]["indices"].as_u64().unwrap() as usize;
+        let idx1 = doc["meshes"][li]["primitives"][1]["indices"]
+            .as_u64()
+            .unwrap() as usize;
         let n1 = doc["accessors"][idx1]["count"].as_u64().unwrap() as usize;
         assert_eq!((n0 + n1) / 3, l.faces);
-        assert_eq!(doc["nodes"][0]["extras"]["MSFT_screencoverage"][li].as_f64().unwrap(), l.screen_coverage);
-        assert!(l.error.relative.forward.mean > 0.0 && l.error.absolute.forward.max >= l.error.absolute.forward.mean);
+        assert_eq!(
+            doc["nodes"][0]["extras"]["MSFT_screencoverage"][li]
+                .as_f64()
+                .unwrap(),
+            l.screen_coverage
+        );
+        assert!(
+            l.error.relative.forward.mean > 0.0
+                && l.error.absolute.forward.max >= l.error.absolute.forward.mean
+        );
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -171,12 +235,21 @@ fn explicit_levels_keep_frozen_faces_and_write_glb() {
 fn predicted_levels_write_obj_and_gltf() {
     let mesh = torus(90, 40); // 7200 faces: range [1500, 3600]
     let range = levels::level_range(mesh.face_count()).unwrap();
-    let set = build(&mesh, &options(None), &Predictor::embedded().unwrap(), &mut |_| true).unwrap();
+    let set = build(
+        &mesh,
+        &options(None),
+        &Predictor::embedded().unwrap(),
+        &mut |_| true,
+    )
+    .unwrap();
     assert!(matches!(set.face_source, FaceSource::Predicted { .. }));
     let targets: Vec<usize> = set.levels.iter().map(|l| l.spec.faces).collect();
     assert_eq!(targets.len(), 4);
     assert!(targets.windows(2).all(|w| w[0] > w[1]), "{targets:?}");
-    assert!(targets.iter().all(|&f| f >= range.lo && f <= range.hi), "{targets:?}");
+    assert!(
+        targets.iter().all(|&f| f >= range.lo && f <= range.hi),
+        "{targets:?}"
+    );
     // Each predicted count lies in its own sub-range (finest level ↔ top sub-range).
     let subs = levels::sub_ranges(range, 4);
     for (i, &f) in targets.iter().enumerate() {
@@ -186,33 +259,72 @@ fn predicted_levels_write_obj_and_gltf() {
     assert_frozen_intact(&mesh, &set);
 
     let dir = tmpdir("obj");
-    let m = write_set(&set, &dir, "t", OutputFormat::Obj, input_of(&mesh), serde_json::json!({})).unwrap();
-    assert_eq!(m.files, (0..4).map(|i| format!("t_LOD{i}.obj")).collect::<Vec<_>>());
+    let m = write_set(
+        &set,
+        &dir,
+        "t",
+        OutputFormat::Obj,
+        input_of(&mesh),
+        serde_json::json!({}),
+    )
+    .unwrap();
+    assert_eq!(
+        m.files,
+        (0..4).map(|i| format!("t_LOD{i}.obj")).collect::<Vec<_>>()
+    );
     for (i, l) in m.levels.iter().enumerate() {
         let back = densify::mesh::io::read(&dir.join(&m.files[i])).unwrap();
         assert_eq!(back.face_count(), l.faces);
         assert!(back.uvs.is_some() && back.normals.is_some());
         let mats: Vec<Option<String>> = back.groups.iter().map(|g| g.material.clone()).collect();
-        assert!(mats.contains(&Some("clay".into())) && mats.contains(&Some("brass".into())), "{mats:?}");
+        assert!(
+            mats.contains(&Some("clay".into())) && mats.contains(&Some("brass".into())),
+            "{mats:?}"
+        );
     }
-    let m = write_set(&set, &dir, "t", OutputFormat::Gltf, input_of(&mesh), serde_json::json!({})).unwrap();
+    let m = write_set(
+        &set,
+        &dir,
+        "t",
+        OutputFormat::Gltf,
+        input_of(&mesh),
+        serde_json::json!({}),
+    )
+    .unwrap();
     assert_eq!(m.files, vec!["t.gltf".to_string(), "t.bin".to_string()]);
-    let doc: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("t.gltf")).unwrap()).unwrap();
+    let doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("t.gltf")).unwrap()).unwrap();
     let bin = std::fs::read(dir.join("t.bin")).unwrap();
     assert_eq!(check_gltf(&doc, &[bin.len()]).unwrap(), 4);
     let back = densify::mesh::io::read(&dir.join("t.gltf")).unwrap();
-    assert_eq!(back.face_count(), m.levels.iter().map(|l| l.faces).sum::<usize>());
+    assert_eq!(
+        back.face_count(),
+        m.levels.iter().map(|l| l.faces).sum::<usize>()
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn small_inputs_get_a_smaller_chain() {
     let mesh = torus(40, 20); // 1600 faces: range [200, 800]
-    let set = build(&mesh, &options(None), &Predictor::embedded().unwrap(), &mut |_| true).unwrap();
-    let f: Vec<usize> = set.levels.iter().map(|l| l.result.mesh.face_count()).collect();
+    let set = build(
+        &mesh,
+        &options(None),
+        &Predictor::embedded().unwrap(),
+        &mut |_| true,
+    )
+    .unwrap();
+    let f: Vec<usize> = set
+        .levels
+        .iter()
+        .map(|l| l.result.mesh.face_count())
+        .collect();
     assert_eq!(set.range, levels::FaceRange { lo: 200, hi: 800 });
     assert_eq!(f.len(), 4);
-    assert!(f.windows(2).all(|w| w[0] > w[1]) && f[0] <= 800 && f[3] >= 190, "{f:?}");
+    assert!(
+        f.windows(2).all(|w| w[0] > w[1]) && f[0] <= 800 && f[3] >= 190,
+        "{f:?}"
+    );
     assert_frozen_intact(&mesh, &set);
 }
 
@@ -225,7 +337,10 @@ fn bad_requests_are_errors() {
     let mut o = options(Some(vec![700, 400]));
     o.rings = Some(vec![1, 2]);
     assert!(build(&mesh, &o, &p, &mut |_| true).is_err());
-    let tiny = Mesh::from_triangles(vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], vec![[0, 1, 2]]);
+    let tiny = Mesh::from_triangles(
+        vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        vec![[0, 1, 2]],
+    );
     assert!(build(&tiny, &options(None), &p, &mut |_| true).is_err());
     // Cancelling from the progress callback stops the build.
     let r = build(&mesh, &options(Some(vec![700, 400])), &p, &mut |_| false);

@@ -169,7 +169,12 @@ pub fn build(
 
     // 2. Ring depths once (R_0..R_{max−1}).
     let max_ring = 4usize.max(opts.rings.iter().flatten().copied().max().unwrap_or(0));
-    let depth = vertex_rings(&topo, &mesh.weld, &detection.vertices, max_ring.saturating_sub(1))?;
+    let depth = vertex_rings(
+        &topo,
+        &mesh.weld,
+        &detection.vertices,
+        max_ring.saturating_sub(1),
+    )?;
     let face_ring = min_face_ring(&topo, &depth);
     let frozen_count = |n: usize| face_ring.iter().filter(|&&r| r < n as u32).count();
 
@@ -211,7 +216,10 @@ pub fn build(
     }
 
     // 4. One simplification pass, fine to coarse.
-    let frozen0: Vec<bool> = face_ring.iter().map(|&r| r < specs[0].ring as u32).collect();
+    let frozen0: Vec<bool> = face_ring
+        .iter()
+        .map(|&r| r < specs[0].ring as u32)
+        .collect();
     let mut simp = Simplifier::new(mesh, &frozen0, &opts.simplify)?;
     let total_collapse = (input_faces - specs.last().unwrap().faces.min(input_faces)).max(1) as f64;
     let reference = Reference::new(mesh)?;
@@ -262,7 +270,10 @@ pub fn build(
 
     // 5. Switch points.
     let errs: Vec<f64> = built.iter().map(|l| l.error.relative.hausdorff).collect();
-    for (l, c) in built.iter_mut().zip(screen_coverage(&errs, opts.pixel_error, opts.screen_height)) {
+    for (l, c) in built
+        .iter_mut()
+        .zip(screen_coverage(&errs, opts.pixel_error, opts.screen_height))
+    {
         l.screen_coverage = c;
     }
     Ok(LodSet {
@@ -285,7 +296,12 @@ pub fn build(
 pub fn min_face_ring(topo: &Topology, depth: &[Option<u32>]) -> Vec<u32> {
     topo.faces
         .iter()
-        .map(|f| f.iter().filter_map(|&v| depth[v as usize]).min().unwrap_or(u32::MAX))
+        .map(|f| {
+            f.iter()
+                .filter_map(|&v| depth[v as usize])
+                .min()
+                .unwrap_or(u32::MAX)
+        })
         .collect()
 }
 
@@ -301,7 +317,11 @@ pub fn screen_coverage(rel_errors: &[f64], pixel_error: f64, screen_height: f64)
     let mut out = vec![0.0; k];
     for i in 0..k.saturating_sub(1) {
         let e = rel_errors[i + 1];
-        out[i] = if e > 0.0 { (pixel_error / (e * screen_height)).min(1.0) } else { 1.0 };
+        out[i] = if e > 0.0 {
+            (pixel_error / (e * screen_height)).min(1.0)
+        } else {
+            1.0
+        };
     }
     for i in 1..k {
         out[i] = out[i].min(out[i - 1]);

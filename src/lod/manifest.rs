@@ -39,7 +39,9 @@ impl OutputFormat {
             "glb" => Ok(OutputFormat::Glb),
             "gltf" => Ok(OutputFormat::Gltf),
             "obj" => Ok(OutputFormat::Obj),
-            _ => Err(Error::input(format!("unknown output format {s:?} (use glb, gltf or obj)"))),
+            _ => Err(Error::input(format!(
+                "unknown output format {s:?} (use glb, gltf or obj)"
+            ))),
         }
     }
 }
@@ -169,7 +171,10 @@ pub fn write_set(
     if name.is_empty() || name.contains(['/', '\\']) {
         return Err(Error::input(format!("bad output name {name:?}")));
     }
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.to_path_buf(), source })?;
+    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
     let meshes: Vec<&Mesh> = set.levels.iter().map(|l| &l.result.mesh).collect();
     let coverage: Vec<f64> = set.levels.iter().map(|l| l.screen_coverage).collect();
     let rel = |p: &Path| p.file_name().unwrap().to_string_lossy().into_owned();
@@ -211,7 +216,11 @@ pub fn write_set(
                 ring_requested: l.ring_requested,
                 frozen_faces: l.frozen_faces,
                 error: LevelError {
-                    absolute: ErrorPair { forward: e.forward, backward: e.backward, hausdorff: e.hausdorff },
+                    absolute: ErrorPair {
+                        forward: e.forward,
+                        backward: e.backward,
+                        hausdorff: e.hausdorff,
+                    },
                     relative: ErrorPair {
                         forward: e.relative.forward,
                         backward: e.relative.backward,
@@ -230,7 +239,10 @@ pub fn write_set(
     let manifest = Manifest {
         format: MANIFEST_FORMAT.into(),
         version: 1,
-        tool: Tool { name: "densify".into(), version: env!("CARGO_PKG_VERSION").into() },
+        tool: Tool {
+            name: "densify".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+        },
         input,
         settings,
         face_counts: serde_json::to_value(&set.face_source).unwrap_or_default(),

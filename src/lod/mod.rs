@@ -7,15 +7,15 @@
 //! - [`mlp`]: the two-layer network, its training and its JSON model format;
 //! - `lbfgs`, `dense`, `rng`: the small numerical pieces those need.
 
+pub mod builder;
 mod dense;
 pub mod descriptor;
 pub mod export;
 mod lbfgs;
 pub mod levels;
 pub mod manifest;
-pub mod builder;
 pub mod mlp;
-pub mod train;
 pub mod predictor;
 mod rng;
 pub mod targets;
+pub mod train;

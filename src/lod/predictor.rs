@@ -70,14 +70,20 @@ impl Estimator {
     pub fn predict(&self, x: &[f64]) -> Result<Vec<f64>> {
         match self {
             Estimator::Mlp(m) => m.predict(x),
-            Estimator::Linear { standardizer, weights } => {
+            Estimator::Linear {
+                standardizer,
+                weights,
+            } => {
                 if x.len() != standardizer.mean.len() {
                     return Err(Error::input("linear model: wrong descriptor length"));
                 }
                 let z = standardizer.apply(x);
                 Ok(weights
                     .iter()
-                    .map(|w| (w[0] + w[1..].iter().zip(&z).map(|(a, b)| a * b).sum::<f64>()).clamp(0.0, 1.0))
+                    .map(|w| {
+                        (w[0] + w[1..].iter().zip(&z).map(|(a, b)| a * b).sum::<f64>())
+                            .clamp(0.0, 1.0)
+                    })
                     .collect())
             }
             Estimator::Constant { u } => Ok(u.clone()),
@@ -116,13 +122,17 @@ impl Estimator {
                     b[i] += z[i] * (y[o] - mean);
                 }
             }
-            let w = cholesky_solve(&a, d, &b)
-                .ok_or_else(|| Error::input("linear fit: system not positive definite (raise the ridge penalty)"))?;
+            let w = cholesky_solve(&a, d, &b).ok_or_else(|| {
+                Error::input("linear fit: system not positive definite (raise the ridge penalty)")
+            })?;
             let mut row = vec![mean];
             row.extend(w);
             weights.push(row);
         }
-        Ok(Estimator::Linear { standardizer, weights })
+        Ok(Estimator::Linear {
+            standardizer,
+            weights,
+        })
     }
 
     /// The constant predictor: the mean of each target.
@@ -133,7 +143,9 @@ impl Estimator {
         }
         let k = ys[0].len();
         Ok(Estimator::Constant {
-            u: (0..k).map(|o| ys.iter().map(|y| y[o]).sum::<f64>() / n as f64).collect(),
+            u: (0..k)
+                .map(|o| ys.iter().map(|y| y[o]).sum::<f64>() / n as f64)
+                .collect(),
         })
     }
 }
@@ -161,7 +173,8 @@ pub struct ModelFile {
 impl ModelFile {
     /// Parses and checks a model file's text.
     pub fn from_json(text: &str) -> Result<ModelFile> {
-        let m: ModelFile = serde_json::from_str(text).map_err(|e| Error::input(format!("model file: {e}")))?;
+        let m: ModelFile =
+            serde_json::from_str(text).map_err(|e| Error::input(format!("model file: {e}")))?;
         if m.format != MODEL_FORMAT || m.version != 1 {
             return Err(Error::input(format!(
                 "model file: format {:?} version {} is not {MODEL_FORMAT:?} version 1",
@@ -169,10 +182,14 @@ impl ModelFile {
             )));
         }
         if m.descriptor != descriptor::names() {
-            return Err(Error::input("model file: descriptor entries differ from this version's"));
+            return Err(Error::input(
+                "model file: descriptor entries differ from this version's",
+            ));
         }
         if m.estimator.outputs() != m.levels {
-            return Err(Error::input("model file: estimator outputs differ from its level count"));
+            return Err(Error::input(
+                "model file: estimator outputs differ from its level count",
+            ));
         }
         if let Estimator::Mlp(net) = &m.estimator {
             net.validate()?;
@@ -185,7 +202,10 @@ impl ModelFile {
 
     /// Reads a model file.
     pub fn read(path: &Path) -> Result<ModelFile> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
         ModelFile::from_json(&text)
     }
 }
@@ -222,16 +242,26 @@ pub enum Predictor {
 impl Predictor {
     /// The embedded default model.
     pub fn embedded() -> Result<Predictor> {
-        Ok(Predictor::Model(Box::new(ModelFile::from_json(EMBEDDED_MODEL)?)))
+        Ok(Predictor::Model(Box::new(ModelFile::from_json(
+            EMBEDDED_MODEL,
+        )?)))
     }
 
     /// Face counts (finest first) for `k` levels in `range` from descriptor `d`.
-    pub fn predict(&self, d: &[f64], range: FaceRange, k: usize) -> Result<(Vec<usize>, FaceSource)> {
+    pub fn predict(
+        &self,
+        d: &[f64],
+        range: FaceRange,
+        k: usize,
+    ) -> Result<(Vec<usize>, FaceSource)> {
         let ranges = levels::sub_ranges(range, k);
         let (u, rule, source) = match self {
             Predictor::Model(m) if m.levels == k => {
                 let u = m.estimator.predict(d)?;
-                let src = FaceSource::Predicted { estimator: m.estimator.name().into(), rule: m.rule };
+                let src = FaceSource::Predicted {
+                    estimator: m.estimator.name().into(),
+                    rule: m.rule,
+                };
                 (u, m.rule, src)
             }
             Predictor::Model(m) => (
@@ -244,7 +274,9 @@ impl Predictor {
             Predictor::Midpoints => (
                 vec![0.5; k],
                 TargetRule::default(),
-                FaceSource::Midpoints { reason: "no model".into() },
+                FaceSource::Midpoints {
+                    reason: "no model".into(),
+                },
             ),
         };
         let mut f = targets::decode(&u, &ranges, rule);
@@ -260,8 +292,13 @@ mod tests {
     #[test]
     fn ridge_recovers_a_linear_function() {
         // y = 0.2 + 0.1·x0 − 0.05·x1 exactly; tiny penalty ⇒ near-exact fit.
-        let xs: Vec<Vec<f64>> = (0..20).map(|i| vec![(i % 5) as f64, (i / 5) as f64 * 0.5]).collect();
-        let ys: Vec<Vec<f64>> = xs.iter().map(|x| vec![0.2 + 0.1 * x[0] - 0.05 * x[1]]).collect();
+        let xs: Vec<Vec<f64>> = (0..20)
+            .map(|i| vec![(i % 5) as f64, (i / 5) as f64 * 0.5])
+            .collect();
+        let ys: Vec<Vec<f64>> = xs
+            .iter()
+            .map(|x| vec![0.2 + 0.1 * x[0] - 0.05 * x[1]])
+            .collect();
         let e = Estimator::fit_linear(&xs, &ys, 1e-10).unwrap();
         for (x, y) in xs.iter().zip(&ys) {
             assert!((e.predict(x).unwrap()[0] - y[0]).abs() < 1e-7);
@@ -281,7 +318,9 @@ mod tests {
     #[test]
     fn midpoints_when_the_model_does_not_fit() {
         let r = FaceRange { lo: 1500, hi: 9500 };
-        let (f, src) = Predictor::Midpoints.predict(&[0.0; DESCRIPTOR_LEN], r, 2).unwrap();
+        let (f, src) = Predictor::Midpoints
+            .predict(&[0.0; DESCRIPTOR_LEN], r, 2)
+            .unwrap();
         // Sub-ranges [1500, 5500], (5500, 9500]: midpoints 3500 and 7500, finest first.
         assert_eq!(f, vec![7500, 3500]);
         assert!(matches!(src, FaceSource::Midpoints { .. }));

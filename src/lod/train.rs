@@ -91,7 +91,10 @@ pub fn sample_mesh(name: &str, mesh: &Mesh, opts: &CurveOptions) -> Result<Sampl
     let ranges = levels::sub_ranges(range, opts.levels);
     let topo = Topology::build(mesh)?;
     let det = NgDetector::new(opts.detector.clone()).detect(mesh)?;
-    let interest = Interest { vertices: &det.vertices, nodes: det.nodes.len().max(1) };
+    let interest = Interest {
+        vertices: &det.vertices,
+        nodes: det.nodes.len().max(1),
+    };
     let descriptor = descriptor::describe(mesh, &topo, Some(interest))?;
     let depth = vertex_rings(&topo, &mesh.weld, &det.vertices, 3)?;
     let face_ring = min_face_ring(&topo, &depth);
@@ -108,7 +111,10 @@ pub fn sample_mesh(name: &str, mesh: &Mesh, opts: &CurveOptions) -> Result<Sampl
     rings.sort_unstable();
     rings.dedup();
     let reference = Reference::new(mesh)?;
-    let metro = MetroOptions { samples: opts.metro_samples, ..MetroOptions::default() };
+    let metro = MetroOptions {
+        samples: opts.metro_samples,
+        ..MetroOptions::default()
+    };
     let mut points: Vec<(usize, f64)> = Vec::new();
     let mut point_rings = Vec::new();
     for &n in rings.iter().rev() {
@@ -153,7 +159,10 @@ impl Default for FitOptions {
     fn default() -> Self {
         FitOptions {
             rule: TargetRule::default(),
-            mlp: TrainOptions { weight_decay: 1e-2, ..TrainOptions::default() },
+            mlp: TrainOptions {
+                weight_decay: 1e-2,
+                ..TrainOptions::default()
+            },
             ridge: 1.0,
         }
     }
@@ -228,12 +237,19 @@ pub fn leave_one_out(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<(Vec<LooRow>, Vec<LooSummary>)> {
     if samples.len() < 3 {
-        return Err(Error::input("leave-one-out needs at least 3 training meshes"));
+        return Err(Error::input(
+            "leave-one-out needs at least 3 training meshes",
+        ));
     }
     let mut rows = Vec::new();
     for i in 0..samples.len() {
         progress(i, samples.len());
-        let rest: Vec<Sample> = samples.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, s)| s.clone()).collect();
+        let rest: Vec<Sample> = samples
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != i)
+            .map(|(_, s)| s.clone())
+            .collect();
         let held = &samples[i];
         let target = targets::targets(&held.curve, &held.ranges, opts.rule)?;
         for kind in KINDS {
@@ -244,7 +260,10 @@ pub fn leave_one_out(
                 name: held.name.clone(),
                 kind: kind.to_string(),
                 target_error: target.iter().map(|&f| held.curve.envelope_at(f)).collect(),
-                predicted_error: predicted.iter().map(|&f| held.curve.envelope_at(f)).collect(),
+                predicted_error: predicted
+                    .iter()
+                    .map(|&f| held.curve.envelope_at(f))
+                    .collect(),
                 target: target.clone(),
                 predicted,
             });
@@ -269,7 +288,10 @@ fn summarise(kind: &str, rows: &[LooRow], samples: &[Sample], rule: TargetRule) 
             af += d.abs();
             bias += d;
             au += (up[k] - ut[k]).abs();
-            let (et, ep) = (r.target_error[k].max(1e-12), r.predicted_error[k].max(1e-12));
+            let (et, ep) = (
+                r.target_error[k].max(1e-12),
+                r.predicted_error[k].max(1e-12),
+            );
             le += (ep / et).ln().abs();
             ex += (ep - et) / et;
             n += 1.0;

@@ -56,9 +56,15 @@ pub fn run(args: Args) -> Result<()> {
     let format = OutputFormat::parse(&args.format)?;
     let (mesh, input_name, hash, stem) = match &args.mesh {
         Some(p) => {
-            let bytes = std::fs::read(p).map_err(|source| Error::Io { path: p.clone(), source })?;
+            let bytes = std::fs::read(p).map_err(|source| Error::Io {
+                path: p.clone(),
+                source,
+            })?;
             let mesh = densify::mesh::io::read_bytes(&bytes, p)?;
-            let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "mesh".into());
+            let stem = p
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "mesh".into());
             (mesh, p.display().to_string(), content_hash(&bytes), stem)
         }
         None => (
@@ -77,7 +83,11 @@ pub fn run(args: Args) -> Result<()> {
         levels: args.levels,
         faces: args.faces.clone(),
         rings: args.ring.clone(),
-        detector: NgOptions { seed: args.seed, nodes: args.nodes, ..NgOptions::default() },
+        detector: NgOptions {
+            seed: args.seed,
+            nodes: args.nodes,
+            ..NgOptions::default()
+        },
         metro_samples: args.metro_samples,
         ..LodOptions::default()
     };
@@ -131,7 +141,10 @@ pub fn run(args: Args) -> Result<()> {
     };
     let m = manifest::write_set(&set, &args.output, &name, format, input, settings)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&m).expect("manifest serialises"));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&m).expect("manifest serialises")
+        );
         return Ok(());
     }
     println!(
@@ -142,11 +155,16 @@ pub fn run(args: Args) -> Result<()> {
         set.timings.detect,
         match &set.face_source {
             densify::lod::predictor::FaceSource::Given => "given".to_string(),
-            densify::lod::predictor::FaceSource::Predicted { estimator, .. } => format!("predicted ({estimator})"),
-            densify::lod::predictor::FaceSource::Midpoints { reason } => format!("sub-range midpoints ({reason})"),
+            densify::lod::predictor::FaceSource::Predicted { estimator, .. } =>
+                format!("predicted ({estimator})"),
+            densify::lod::predictor::FaceSource::Midpoints { reason } =>
+                format!("sub-range midpoints ({reason})"),
         }
     );
-    println!("{:<5} {:>7} {:>4} {:>7} {:>11} {:>11} {:>8} {:>7}", "level", "faces", "ring", "frozen", "mean err", "hausdorff", "switch", "time s");
+    println!(
+        "{:<5} {:>7} {:>4} {:>7} {:>11} {:>11} {:>8} {:>7}",
+        "level", "faces", "ring", "frozen", "mean err", "hausdorff", "switch", "time s"
+    );
     for l in &m.levels {
         println!(
             "LOD{:<2} {:>7} {:>4} {:>7} {:>10.5}% {:>10.4}% {:>8.3} {:>7.2}",

@@ -7,12 +7,10 @@ use std::process::ExitCode;
 mod detect;
 mod info;
 mod ipbench;
-mod load;
 mod lod;
-mod train;
-mod metro;
 mod metro;
 mod simplify;
+mod train;
 
 /// Level-of-detail sets that keep what matters.
 #[derive(Parser)]
@@ -36,8 +34,6 @@ enum Command {
     Train(train::Args),
     /// Metro error (max, mean, RMS, Hausdorff) of mesh B against the reference mesh A.
     Metro(metro::Args),
-    /// Metro error (max, mean, RMS, Hausdorff) of mesh B against the reference mesh A.
-    Metro(metro::Args),
     /// Simplify a mesh to a face budget by quadric edge collapse, keeping the n-ring
     /// faces around given vertices unchanged.
     Simplify(simplify::Args),
@@ -59,7 +55,6 @@ fn main() -> ExitCode {
         Command::Ipbench(a) => ipbench::run(a),
         Command::Train(a) => train::run(a),
         Command::Lod(a) => lod::run(a),
-        Command::Metro(a) => metro::run(a),
         Command::Metro(a) => metro::run(a),
         Command::Simplify(a) => simplify::run(a),
     };

@@ -1,12 +1,12 @@
 //! `densify train INPUT... -o model.json`: build the face-count predictor's training
 //! set from meshes, compare estimators by leave-one-out, write the best as a model.
 
+use densify::lod::descriptor;
 use densify::lod::manifest::content_hash;
 use densify::lod::mlp::TrainOptions;
 use densify::lod::predictor::{ModelFile, MODEL_FORMAT};
 use densify::lod::targets::TargetRule;
 use densify::lod::train::{self, CurveOptions, FitOptions, LooSummary, Sample};
-use densify::lod::descriptor;
 use densify::mesh::io::{self, write_atomic, Format};
 use densify::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -87,7 +87,10 @@ pub fn run(args: Args) -> Result<()> {
     let copts = CurveOptions {
         per_range: args.per_range,
         metro_samples: Some(args.metro_samples),
-        detector: densify::detect::NgOptions { seed: args.detector_seed, ..Default::default() },
+        detector: densify::detect::NgOptions {
+            seed: args.detector_seed,
+            ..Default::default()
+        },
         ..CurveOptions::default()
     };
     let settings_key = format!(
@@ -95,17 +98,29 @@ pub fn run(args: Args) -> Result<()> {
         copts.levels, copts.per_range, args.metro_samples, args.detector_seed
     );
     let mut cache: Cache = match &args.cache {
-        Some(p) if p.exists() => serde_json::from_slice(&std::fs::read(p).map_err(|source| Error::Io { path: p.clone(), source })?)
-            .map_err(|e| Error::input(format!("{}: bad cache: {e}", p.display())))?,
+        Some(p) if p.exists() => {
+            serde_json::from_slice(&std::fs::read(p).map_err(|source| Error::Io {
+                path: p.clone(),
+                source,
+            })?)
+            .map_err(|e| Error::input(format!("{}: bad cache: {e}", p.display())))?
+        }
         _ => Cache::default(),
     };
     let mut samples = Vec::new();
     let mut used = Vec::new();
     for (i, p) in paths.iter().enumerate() {
-        let bytes = std::fs::read(p).map_err(|source| Error::Io { path: p.clone(), source })?;
+        let bytes = std::fs::read(p).map_err(|source| Error::Io {
+            path: p.clone(),
+            source,
+        })?;
         let hash = content_hash(&bytes);
         let name = p.file_name().unwrap().to_string_lossy().into_owned();
-        if let Some(e) = cache.entries.iter().find(|e| e.hash == hash && e.settings == settings_key) {
+        if let Some(e) = cache
+            .entries
+            .iter()
+            .find(|e| e.hash == hash && e.settings == settings_key)
+        {
             eprintln!("[{}/{}] {name}: cached", i + 1, paths.len());
             samples.push(e.sample.clone());
             used.push(serde_json::json!({"name": name, "faces": e.sample.faces, "sha256": hash}));
@@ -113,7 +128,12 @@ pub fn run(args: Args) -> Result<()> {
         }
         let mesh = io::read_bytes(&bytes, p)?;
         if args.max_faces.is_some_and(|m| mesh.face_count() > m) {
-            eprintln!("[{}/{}] {name}: {} faces, skipped (--max-faces)", i + 1, paths.len(), mesh.face_count());
+            eprintln!(
+                "[{}/{}] {name}: {} faces, skipped (--max-faces)",
+                i + 1,
+                paths.len(),
+                mesh.face_count()
+            );
             continue;
         }
         match train::sample_mesh(&name, &mesh, &copts) {
@@ -128,7 +148,11 @@ pub fn run(args: Args) -> Result<()> {
                 );
                 used.push(serde_json::json!({"name": name, "faces": s.faces, "sha256": hash}));
                 cache.entries.retain(|e| e.hash != hash);
-                cache.entries.push(CacheEntry { hash, settings: settings_key.clone(), sample: s.clone() });
+                cache.entries.push(CacheEntry {
+                    hash,
+                    settings: settings_key.clone(),
+                    sample: s.clone(),
+                });
                 samples.push(s);
                 if let Some(c) = &args.cache {
                     write_atomic(c, &serde_json::to_vec(&cache).expect("cache serialises"))?;
@@ -140,7 +164,12 @@ pub fn run(args: Args) -> Result<()> {
     let sample_seconds = t0.elapsed().as_secs_f64();
     let fopts = FitOptions {
         rule,
-        mlp: TrainOptions { seed: args.seed, ensemble: args.ensemble, weight_decay: args.weight_decay, ..TrainOptions::default() },
+        mlp: TrainOptions {
+            seed: args.seed,
+            ensemble: args.ensemble,
+            weight_decay: args.weight_decay,
+            ..TrainOptions::default()
+        },
         ridge: args.ridge,
     };
     let t1 = Instant::now();
@@ -164,7 +193,9 @@ pub fn run(args: Args) -> Result<()> {
     let note = if chosen == "mlp" {
         "the network beats both baselines in leave-one-out mean |du|".to_string()
     } else {
-        format!("the network does not beat both baselines in leave-one-out mean |du|; keeping {chosen}")
+        format!(
+            "the network does not beat both baselines in leave-one-out mean |du|; keeping {chosen}"
+        )
     };
     println!("chosen: {chosen} ({note})");
     let estimator = train::fit(chosen, &samples, &fopts)?;
@@ -192,7 +223,10 @@ pub fn run(args: Args) -> Result<()> {
     write_atomic(&args.output, &text)?;
     if let Some(r) = &args.report {
         let rep = serde_json::json!({"summaries": summaries, "rows": rows, "samples": samples});
-        write_atomic(r, &serde_json::to_vec_pretty(&rep).expect("report serialises"))?;
+        write_atomic(
+            r,
+            &serde_json::to_vec_pretty(&rep).expect("report serialises"),
+        )?;
     }
     eprintln!(
         "{} meshes; samples {:.0} s, leave-one-out {:.0} s; model written to {}",
@@ -206,7 +240,10 @@ pub fn run(args: Args) -> Result<()> {
 
 fn print_summary(s: &[LooSummary], n: usize) {
     println!("leave-one-out over {n} meshes (per level, averaged):");
-    println!("{:<9} {:>11} {:>8} {:>14} {:>13} {:>11}", "estimator", "|df| faces", "|du|", "|ln e/e*|", "excess err", "bias faces");
+    println!(
+        "{:<9} {:>11} {:>8} {:>14} {:>13} {:>11}",
+        "estimator", "|df| faces", "|du|", "|ln e/e*|", "excess err", "bias faces"
+    );
     for r in s {
         println!(
             "{:<9} {:>11.0} {:>8.3} {:>14.3} {:>12.1}% {:>11.0}",
@@ -226,7 +263,10 @@ fn collect_inputs(args: &Args) -> Result<Vec<PathBuf>> {
     for p in &args.inputs {
         if p.is_dir() {
             let mut v: Vec<PathBuf> = std::fs::read_dir(p)
-                .map_err(|source| Error::Io { path: p.clone(), source })?
+                .map_err(|source| Error::Io {
+                    path: p.clone(),
+                    source,
+                })?
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|q| q.is_file() && readable(q))
                 .collect();
@@ -237,8 +277,14 @@ fn collect_inputs(args: &Args) -> Result<Vec<PathBuf>> {
         }
     }
     if let Some(l) = &args.list {
-        let text = std::fs::read_to_string(l).map_err(|source| Error::Io { path: l.clone(), source })?;
-        let base = args.root.as_deref().unwrap_or(l.parent().unwrap_or(Path::new(".")));
+        let text = std::fs::read_to_string(l).map_err(|source| Error::Io {
+            path: l.clone(),
+            source,
+        })?;
+        let base = args
+            .root
+            .as_deref()
+            .unwrap_or(l.parent().unwrap_or(Path::new(".")));
         for line in text.lines() {
             let line = line.split('#').next().unwrap_or("").trim();
             if !line.is_empty() {

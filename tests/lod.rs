@@ -117,9 +117,9 @@ fn assert_frozen_intact(mesh: &Mesh, set: &LodSet) {
                 continue;
             }
             found += 1;
-            for k in 0..3 {
-                let a = r.mesh.positions[f[k] as usize];
-                let b = mesh.positions[mesh.faces[src][k] as usize];
+            for (&v, &w) in f.iter().zip(&mesh.faces[src]) {
+                let a = r.mesh.positions[v as usize];
+                let b = mesh.positions[w as usize];
                 assert_eq!(
                     a.map(f32::to_bits),
                     b.map(f32::to_bits),

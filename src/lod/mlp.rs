@@ -272,10 +272,15 @@ fn train_one(
         max_iterations: opts.max_iterations,
         ..lbfgs::Options::default()
     };
-    lbfgs::minimize(
+    let out = lbfgs::minimize(
         &mut p,
         |p, g| loss_and_gradient(p, zs, ys, d, hidden, k, opts.weight_decay, g),
         &lb,
+    );
+    log::debug!(
+        "network seed {seed}: loss {:.3e} after {} iterations",
+        out.value,
+        out.iterations
     );
     Network::from_params(d, hidden, k, &p)
 }

@@ -161,6 +161,22 @@ pub fn run(args: Args) -> Result<()> {
             Err(e) => eprintln!("[{}/{}] {name}: skipped: {e}", i + 1, paths.len()),
         }
     }
+    // A mesh whose curve leaves a sub-range without a point (the simplifier could not
+    // reach those counts) has no targets under the rule: leave it out, saying so.
+    let before = samples.len();
+    samples.retain(
+        |s| match densify::lod::targets::targets(&s.curve, &s.ranges, rule) {
+            Ok(_) => true,
+            Err(e) => {
+                eprintln!("{}: left out: {e}", s.name);
+                false
+            }
+        },
+    );
+    used.retain(|u| samples.iter().any(|s| u["name"] == s.name.as_str()));
+    if samples.len() < before {
+        eprintln!("{} of {before} meshes have targets", samples.len());
+    }
     let sample_seconds = t0.elapsed().as_secs_f64();
     let fopts = FitOptions {
         rule,

@@ -7,8 +7,10 @@ use std::process::ExitCode;
 mod detect;
 mod info;
 mod ipbench;
+mod lod;
 mod metro;
 mod simplify;
+mod train;
 
 /// Level-of-detail sets that keep what matters.
 #[derive(Parser)]
@@ -26,6 +28,10 @@ enum Command {
     Detect(detect::Args),
     /// Score detectors on the human-marked interest point benchmark.
     Ipbench(ipbench::Args),
+    /// Build an LOD set (default: of the embedded sample mesh, into ./lods/).
+    Lod(lod::Args),
+    /// Train the LOD face-count predictor on a set of meshes.
+    Train(train::Args),
     /// Metro error (max, mean, RMS, Hausdorff) of mesh B against the reference mesh A.
     Metro(metro::Args),
     /// Simplify a mesh to a face budget by quadric edge collapse, keeping the n-ring
@@ -47,6 +53,8 @@ fn main() -> ExitCode {
         Command::Info(a) => info::run(a),
         Command::Detect(a) => detect::run(a),
         Command::Ipbench(a) => ipbench::run(a),
+        Command::Train(a) => train::run(a),
+        Command::Lod(a) => lod::run(a),
         Command::Metro(a) => metro::run(a),
         Command::Simplify(a) => simplify::run(a),
     };

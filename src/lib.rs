@@ -8,14 +8,22 @@
 //!
 //! - [`mesh`]: the indexed triangle mesh, topology, rings, validation and file formats.
 //!   Knows no algorithm.
+//! - [`capi`]: the C ABI (`include/densify.h`); the only module with `unsafe` code.
 //! - [`metro`]: Metro surface error (sampling, BVH closest points, statistics) between
 //!   a reference mesh and an approximation.
+//! - [`detect`]: interest-point detectors (neural gas, random baseline) behind one trait.
+//! - [`ipbench`]: the human-marked interest point benchmark (FNE, FPE, WME).
 //! - [`sample`]: the embedded sample mesh (the Stanford Bunny).
 //! - [`simplify`]: quadric edge collapse to a face budget with a frozen face set.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+#[allow(unsafe_code)]
+pub mod capi;
+pub mod detect;
 pub mod error;
+pub mod ipbench;
+pub mod lod;
 pub mod mesh;
 pub mod metro;
 pub mod sample;

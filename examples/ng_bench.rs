@@ -1,7 +1,7 @@
 //! Timing of the neural gas detector per stage, on the given meshes and on 1→4 midpoint
 //! subdivisions of them (to reach ~1M faces).
 //!
-//! `cargo run --release --example ng_bench -- [--subdivide K] [--runs R] MESH...`
+//! `cargo run --release --example ng_bench -- [--subdivide K] [--runs R] [--u2-max-faces F] MESH...`
 //! prints, per mesh and sparse-cloud mode (U1 random vertices, U2 decimation), the
 //! median over R runs of the total and of each stage, in milliseconds.
 
@@ -55,6 +55,8 @@ fn main() -> densify::Result<()> {
     };
     let levels = take("--subdivide", 0);
     let runs = take("--runs", 3);
+    // Decimation (U2) is skipped above this many faces (it costs seconds there).
+    let u2_max = take("--u2-max-faces", usize::MAX);
     for path in &args {
         let mut mesh = densify::mesh::io::read(std::path::Path::new(path))?;
         mesh.weld_by_position();
@@ -66,6 +68,9 @@ fn main() -> densify::Result<()> {
                 ));
             }
             for cloud in [SparseCloud::RandomVertices, SparseCloud::Decimate] {
+                if cloud == SparseCloud::Decimate && mesh.face_count() > u2_max {
+                    continue;
+                }
                 let det = NgDetector::new(NgOptions {
                     sparse_cloud: cloud,
                     ..NgOptions::default()

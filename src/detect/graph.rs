@@ -46,7 +46,7 @@ pub fn chl_edges(nodes: &[[f32; 3]], samples: &[[f32; 3]]) -> Vec<[u32; 2]> {
     if nodes.len() < 2 {
         return Vec::new();
     }
-    let grid = PointGrid::new(nodes, 2.0);
+    let grid = PointGrid::new(nodes, 0.25);
     let mut edges: Vec<[u32; 2]> = samples
         .iter()
         .filter_map(|s| match grid.nearest::<2>(s) {

@@ -36,9 +36,9 @@ pub struct DetectorArgs {
     /// Interest-node rule: r1 (one short edge) or r2 (all edges short).
     #[arg(long, value_parser = ["r1", "r2"])]
     pub rule: Option<String>,
-    /// Output every interest node (nodes) or one per dense region (clusters).
+    /// Report every interest node (nodes) or one per dense region (clusters).
     #[arg(long, value_parser = ["nodes", "clusters"])]
-    pub output: Option<String>,
+    pub points: Option<String>,
     /// Number of points of the random detector (default: as many as ng finds).
     #[arg(long)]
     pub count: Option<usize>,
@@ -83,7 +83,7 @@ impl DetectorArgs {
                 InterestRule::R1
             };
         }
-        if let Some(r) = &self.output {
+        if let Some(r) = &self.points {
             o.output = if r == "clusters" {
                 Output::Clusters
             } else {

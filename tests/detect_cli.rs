@@ -1,0 +1,146 @@
+//! `densify detect` and `densify ipbench` end to end on generated files.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_densify"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("densify-detect-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A 20×20 height field with one bump, as ASCII OFF.
+fn write_field(path: &Path) {
+    let n = 20;
+    let mut s = format!("OFF\n{} {} 0\n", n * n, 2 * (n - 1) * (n - 1));
+    for j in 0..n {
+        for i in 0..n {
+            let (x, y) = (i as f64 / (n - 1) as f64, j as f64 / (n - 1) as f64);
+            let z = 0.3 * (-((x - 0.3).powi(2) + (y - 0.6).powi(2)) / 0.005).exp();
+            s += &format!("{x} {y} {z}\n");
+        }
+    }
+    for j in 0..n - 1 {
+        for i in 0..n - 1 {
+            let v = j * n + i;
+            s += &format!(
+                "3 {} {} {}\n3 {} {} {}\n",
+                v,
+                v + 1,
+                v + n + 1,
+                v,
+                v + n + 1,
+                v + n
+            );
+        }
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+#[test]
+fn detect_writes_the_documented_json() {
+    let d = tmp("detect");
+    let mesh = d.join("field.off");
+    write_field(&mesh);
+    let out = d.join("points.json");
+    let r = bin()
+        .args([
+            "detect",
+            mesh.to_str().unwrap(),
+            "--nodes",
+            "40",
+            "--seed",
+            "3",
+            "--json",
+            "-o",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let printed: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    for key in [
+        "detector", "params", "points", "vertices", "nodes", "seconds",
+    ] {
+        assert!(printed.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(printed["detector"], "ng");
+    assert_eq!(printed["params"]["seed"], 3);
+    assert_eq!(printed["nodes"].as_array().unwrap().len(), 40);
+    assert_eq!(printed["vertices"], written["vertices"]);
+    let v = printed["vertices"].as_array().unwrap();
+    assert_eq!(v.len(), printed["points"].as_array().unwrap().len());
+    assert!(v.iter().all(|i| i.as_u64().unwrap() < 400));
+
+    // Errors: unknown detector, missing file; no output file is left behind.
+    let bad = d.join("bad.json");
+    let r = bin()
+        .args(["detect", mesh.to_str().unwrap(), "--detector", "nope", "-o"])
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("unknown detector"));
+    assert!(!bad.exists());
+    let r = bin()
+        .args(["detect", d.join("missing.off").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
+}
+
+#[test]
+fn ipbench_scores_ng_and_random_at_equal_counts() {
+    let d = tmp("ipbench");
+    std::fs::create_dir_all(d.join("models")).unwrap();
+    std::fs::create_dir_all(d.join("ground_truth/B")).unwrap();
+    write_field(&d.join("models/field.off"));
+    // Bump top near vertex (6, 11) = 11·20 + 6 = 226; corner 0.
+    std::fs::write(
+        d.join("ground_truth/B/field.txt"),
+        "# test\n2 226 9 : 226 226 227\n2 0 8 : 0 1\n2 399 3 : 399\n",
+    )
+    .unwrap();
+    let r = bin()
+        .args([
+            "ipbench",
+            d.to_str().unwrap(),
+            "--detector",
+            "ng,random",
+            "--nodes",
+            "40",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let rep: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    let s = rep["summaries"].as_array().unwrap();
+    assert_eq!(s.len(), 2);
+    assert_eq!(s[0]["detector"], "ng");
+    assert_eq!(s[0]["mean_detected"], s[1]["mean_detected"]);
+    // n >= 8 keeps two of the three GT points.
+    assert_eq!(s[0]["mean_ground_truth"], 2.0);
+    assert_eq!(s[0]["radii"].as_array().unwrap().len(), 25);
+    // At r = 0 only exact hits count; FNE never grows with r.
+    let fne: Vec<f64> = s[0]["fne"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert!(fne.windows(2).all(|w| w[1] <= w[0]));
+    // Missing folders are a clear error.
+    let r = bin()
+        .args(["ipbench", d.join("nothing").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
+}

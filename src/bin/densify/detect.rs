@@ -24,6 +24,21 @@ pub struct DetectorArgs {
     /// Training length in epochs (t_max = epochs · NS).
     #[arg(long)]
     pub epochs: Option<f64>,
+    /// Initial step size ε_i (default 0.5).
+    #[arg(long)]
+    pub eps_i: Option<f64>,
+    /// Final step size ε_f (default 0.005).
+    #[arg(long)]
+    pub eps_f: Option<f64>,
+    /// Final neighbourhood range λ_f (default 0.01).
+    #[arg(long)]
+    pub lambda_f: Option<f64>,
+    /// Training length in steps (overrides --epochs).
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Surface samples per node for the CHL graph (default 50).
+    #[arg(long)]
+    pub samples_per_node: Option<usize>,
     /// Initial neighbourhood range λ_i (default 10).
     #[arg(long)]
     pub lambda_i: Option<f64>,
@@ -65,6 +80,21 @@ impl DetectorArgs {
         }
         if let Some(l) = self.lambda_i {
             o.lambda_i = l;
+        }
+        if let Some(v) = self.eps_i {
+            o.eps_i = v;
+        }
+        if let Some(v) = self.eps_f {
+            o.eps_f = v;
+        }
+        if let Some(v) = self.lambda_f {
+            o.lambda_f = v;
+        }
+        if self.steps.is_some() {
+            o.steps = self.steps;
+        }
+        if let Some(v) = self.samples_per_node {
+            o.samples_per_node = v;
         }
         if let Some(t) = self.truncation {
             o.truncation = t;

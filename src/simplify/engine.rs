@@ -51,6 +51,9 @@ pub struct Simplifier<'m> {
     frozen_face: Vec<bool>,
     /// Unit normal of every input face (zero when degenerate).
     normal0: Vec<[f64; 3]>,
+    /// Working per-render-vertex normals and UVs (interpolated along collapses).
+    normals: Option<Vec<[f32; 3]>>,
+    uvs: Option<Vec<[f32; 2]>>,
     live: usize,
     frozen_live: usize,
     target: usize,
@@ -124,7 +127,7 @@ impl<'m> Simplifier<'m> {
         if let Some(f) = report.first_fatal() {
             return Err(Error::input(format!("cannot simplify this mesh: {f}")));
         }
-        let topo = Topology::build(mesh)?;
+        let mut topo = Topology::build(mesh)?;
         let n = mesh.positions.len();
         let weld = mesh.weld_ids();
         let faces = topo.faces.clone();
@@ -221,6 +224,10 @@ impl<'m> Simplifier<'m> {
             }
         }
         let frozen_live = frozen_face.iter().filter(|&&x| x).count();
+        // Only the edge list is needed from here on; free the rest before the big
+        // allocations (peak memory).
+        let edges = std::mem::take(&mut topo.edges);
+        drop(topo);
         let conn = Connectivity::new(faces, mesh.faces.clone(), n, &inert);
         let mut s = Simplifier {
             mesh,
@@ -235,6 +242,8 @@ impl<'m> Simplifier<'m> {
             queue: Queue::default(),
             frozen_face,
             normal0: fnormal,
+            normals: mesh.normals.clone(),
+            uvs: mesh.uvs.clone(),
             live: nf,
             frozen_live,
             target: nf,
@@ -249,19 +258,17 @@ impl<'m> Simplifier<'m> {
             nbrs_u: Vec::new(),
             killed: Vec::new(),
         };
-        let mut entries = Vec::with_capacity(topo.edges.len());
-        for &[a, b] in &topo.edges {
-            if let Some(p) = s.plan(a, b) {
-                entries.push(Entry {
-                    cost: p.cost,
-                    a,
-                    b,
-                    va: 0,
-                    vb: 0,
-                });
-            }
-        }
-        s.queue = Queue::from_vec(entries);
+        let queue = Queue::build(edges.iter().filter_map(|&[a, b]| {
+            s.plan(a, b).map(|p| Entry {
+                cost: p.cost,
+                a,
+                b,
+                va: 0,
+                vb: 0,
+            })
+        }));
+        drop(edges);
+        s.queue = queue;
         Ok(s)
     }
 
@@ -385,7 +392,7 @@ impl<'m> Simplifier<'m> {
         let faces_in = self.conn.faces.len();
         let mut since = 0usize;
         while self.live > target {
-            let Some(&top) = self.queue.peek() else {
+            let Some(top) = self.queue.peek() else {
                 if self.relaxed {
                     break;
                 }
@@ -420,6 +427,16 @@ impl<'m> Simplifier<'m> {
             };
             if self.try_collapse(plan) {
                 self.collapses += 1;
+                // Lazy deletion leaves ~8 stale entries per collapse: purge them when
+                // they outnumber the live edges (~1.5 per face) about twice.
+                if self.queue.len() > 4 * self.live + 4096 {
+                    let (flags, version) = (&self.flags, &self.version);
+                    self.queue.retain(|e| {
+                        (flags[e.a as usize] | flags[e.b as usize]) & REMOVED == 0
+                            && version[e.a as usize] == e.va
+                            && version[e.b as usize] == e.vb
+                    });
+                }
                 self.max_cost = self.max_cost.max(plan.cost);
                 since += 1;
                 if since >= PROGRESS_EVERY {
@@ -680,7 +697,7 @@ impl<'m> Simplifier<'m> {
                 continue;
             }
             if self.conn.faces[fi].contains(&u) {
-                if seams && np < 2 {
+                if np < 2 {
                     pairs[np] = self.corners_of(fi, w, u);
                     np += 1;
                 }
@@ -720,6 +737,7 @@ impl<'m> Simplifier<'m> {
             }
         }
         let (ui, wi) = (u as usize, w as usize);
+        self.interpolate_attributes(u, w, p, &pairs[..np]);
         if self.pos[ui] != p {
             self.pos[ui] = p;
             self.moved[ui] = true;
@@ -741,6 +759,62 @@ impl<'m> Simplifier<'m> {
                 self.flags[x as usize] &= !PARKED;
                 self.version[x as usize] += 1;
                 self.push_edges(x);
+            }
+        }
+    }
+
+    /// Gives every surviving render copy of `u` the attributes interpolated between it
+    /// and the matching copy of `w` at the projection of `p` onto the edge. A vertex
+    /// that stays where it is (half-edge collapse, frozen) keeps its attributes bit for
+    /// bit.
+    fn interpolate_attributes(&mut self, u: u32, w: u32, p: [f64; 3], pairs: &[(u32, u32)]) {
+        if self.normals.is_none() && self.uvs.is_none() {
+            return;
+        }
+        let (pu, pw) = (self.pos[u as usize], self.pos[w as usize]);
+        let d = sub(pw, pu);
+        let l2 = dot(d, d);
+        if l2 == 0.0 {
+            return;
+        }
+        let t = (dot(sub(p, pu), d) / l2).clamp(0.0, 1.0);
+        if t == 0.0 {
+            return;
+        }
+        // Every render copy of u must have a partner in w; otherwise (a free vertex
+        // merging into a seam vertex) interpolating one side only would tear the seam's
+        // attribute match, so u keeps its attributes.
+        if !self.mesh.weld.is_empty() {
+            for &f in self.conn.vertex_faces(u) {
+                let fi = f as usize;
+                if !self.conn.alive[fi] {
+                    continue;
+                }
+                let (_, ru) = self.corners_of(fi, u32::MAX, u);
+                if !pairs.iter().any(|&(_, x)| x == ru) {
+                    return;
+                }
+            }
+        }
+        let mut done = [u32::MAX; 2];
+        for (k, &(rw, ru)) in pairs.iter().enumerate() {
+            if done.contains(&ru) {
+                continue;
+            }
+            done[k] = ru;
+            let (rw, ru) = (rw as usize, ru as usize);
+            if let Some(n) = &mut self.normals {
+                let m: [f64; 3] =
+                    std::array::from_fn(|c| (1.0 - t) * n[ru][c] as f64 + t * n[rw][c] as f64);
+                let l = dot(m, m).sqrt();
+                if l > 0.0 {
+                    n[ru] = m.map(|c| (c / l) as f32);
+                }
+            }
+            if let Some(uv) = &mut self.uvs {
+                uv[ru] = std::array::from_fn(|c| {
+                    ((1.0 - t) * uv[ru][c] as f64 + t * uv[rw][c] as f64) as f32
+                });
             }
         }
     }
@@ -776,11 +850,11 @@ impl<'m> Simplifier<'m> {
                 }
             })
             .collect();
-        let normals = m
+        let normals = self
             .normals
             .as_ref()
             .map(|n| vertex_origin.iter().map(|&r| n[r as usize]).collect());
-        let uvs = m
+        let uvs = self
             .uvs
             .as_ref()
             .map(|n| vertex_origin.iter().map(|&r| n[r as usize]).collect());

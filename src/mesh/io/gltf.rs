@@ -49,9 +49,39 @@ const IDENTITY: M4 = [
 /// Reads glTF JSON or GLB. `base` is the folder for external buffers.
 pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mesh> {
     let err = |m: String| parse_error(path, None, m);
-    let g = gltf::Gltf::from_slice(bytes).map_err(|e| err(format!("invalid glTF: {e}")))?;
-    let doc = &g.document;
-    let buffers = load_buffers(doc, g.blob.as_deref(), path, base)?;
+    // The gltf crate (1.4) underflows on a GLB whose declared length is below the
+    // 12-byte header; check that here.
+    if let Some(len) = bytes.strip_prefix(b"glTF").and_then(|b| b.get(4..8)) {
+        let len = u32::from_le_bytes([len[0], len[1], len[2], len[3]]);
+        if len < 12 {
+            return Err(err(format!(
+                "GLB header declares a length of {len} bytes, less than the header itself"
+            )));
+        }
+    }
+    let g = gltf::Gltf::from_slice_without_validation(bytes)
+        .map_err(|e| err(format!("invalid glTF: {e}")))?;
+    // gltf-json (1.4) validation indexes the accessor list with a primitive's POSITION
+    // index before checking it (found by fuzzing); check it first.
+    let root = g.document.as_json();
+    for (mi, m) in root.meshes.iter().enumerate() {
+        for (pi, p) in m.primitives.iter().enumerate() {
+            for acc in p.attributes.values() {
+                if acc.value() >= root.accessors.len() {
+                    return Err(err(format!(
+                        "mesh {mi} primitive {pi}: an attribute refers to accessor {}, but there are {}",
+                        acc.value(),
+                        root.accessors.len()
+                    )));
+                }
+            }
+        }
+    }
+    let blob = g.blob;
+    let doc = gltf::Document::from_json(g.document.into_json())
+        .map_err(|e| err(format!("invalid glTF: {e}")))?;
+    let doc = &doc;
+    let buffers = load_buffers(doc, blob.as_deref(), path, base)?;
 
     let transforms = mesh_transforms(doc);
     let mut mesh = Mesh::default();
@@ -59,7 +89,10 @@ pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mes
     let mut uvs: Vec<[f32; 2]> = Vec::new();
     let (mut all_n, mut all_uv) = (true, true);
     let mut face_groups = Vec::new();
-    let mut shared: HashMap<(usize, Option<usize>, Option<usize>), u32> = HashMap::new();
+    // Vertex ranges already read, by (attribute accessors, transform): primitives that
+    // share both share the vertices.
+    type Key = (usize, Option<usize>, Option<usize>, [u64; 16]);
+    let mut shared: HashMap<Key, u32> = HashMap::new();
     for m in doc.meshes() {
         let xf = transforms[m.index()];
         let flip = det3(&xf) < 0.0;
@@ -83,6 +116,7 @@ pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mes
                 pa.index(),
                 na.as_ref().map(|a| a.index()),
                 ta.as_ref().map(|a| a.index()),
+                std::array::from_fn(|i| xf[i / 4][i % 4].to_bits()),
             );
             let count = pa.count();
             let base = match shared.get(&key) {
@@ -712,6 +746,35 @@ mod tests {
         let back = read(&serde_json::to_vec(&j).unwrap(), Path::new("t"), None).unwrap();
         assert_eq!(back.positions[1], [9.0, 0.0, 0.0]);
         assert_eq!(back.faces[0], [0, 1, 2]);
+    }
+
+    #[test]
+    fn meshes_sharing_accessors_under_different_transforms_get_their_own_vertices() {
+        let mut m = tri_mesh();
+        m.face_groups = Some(vec![0, 0, 1, 1]);
+        m.groups = vec![
+            Group {
+                name: "a".into(),
+                material: None,
+            },
+            Group {
+                name: "b".into(),
+                material: None,
+            },
+        ];
+        let b = write(&m, false).unwrap();
+        let back = read(&b, Path::new("t"), None).unwrap();
+        assert_eq!(
+            back.vertex_count(),
+            4,
+            "shared accessors, same transform: shared"
+        );
+        let mut j: serde_json::Value = serde_json::from_slice(&b).unwrap();
+        j["nodes"][1]["translation"] = serde_json::json!([0.0, 0.0, 5.0]);
+        let back = read(&serde_json::to_vec(&j).unwrap(), Path::new("t"), None).unwrap();
+        assert_eq!(back.vertex_count(), 8);
+        assert_eq!(back.faces[2], [4 + 1, 4 + 2, 4 + 3]);
+        assert_eq!(back.positions[7], [0.0, 0.0, 6.0]);
     }
 
     #[test]

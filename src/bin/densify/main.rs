@@ -4,9 +4,13 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod detect;
 mod info;
+mod ipbench;
+mod lod;
 mod metro;
 mod simplify;
+mod train;
 
 /// Level-of-detail sets that keep what matters.
 #[derive(Parser)]
@@ -20,6 +24,14 @@ struct Cli {
 enum Command {
     /// Print counts, topology, bounding box and validation findings of a mesh.
     Info(info::Args),
+    /// Detect interest points and print or write them as JSON.
+    Detect(detect::Args),
+    /// Score detectors on the human-marked interest point benchmark.
+    Ipbench(ipbench::Args),
+    /// Build an LOD set (default: of the embedded sample mesh, into ./lods/).
+    Lod(lod::Args),
+    /// Train the LOD face-count predictor on a set of meshes.
+    Train(train::Args),
     /// Metro error (max, mean, RMS, Hausdorff) of mesh B against the reference mesh A.
     Metro(metro::Args),
     /// Simplify a mesh to a face budget by quadric edge collapse, keeping the n-ring
@@ -39,6 +51,10 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Info(a) => info::run(a),
+        Command::Detect(a) => detect::run(a),
+        Command::Ipbench(a) => ipbench::run(a),
+        Command::Train(a) => train::run(a),
+        Command::Lod(a) => lod::run(a),
         Command::Metro(a) => metro::run(a),
         Command::Simplify(a) => simplify::run(a),
     };

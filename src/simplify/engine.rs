@@ -260,17 +260,17 @@ impl<'m> Simplifier<'m> {
         // Initial plans are independent pure functions of the state: computed in
         // parallel, collected in edge order, so the queue is the same on any thread
         // count.
-        let entries: Vec<Option<Entry>> = {
+        let entries: Vec<Entry> = {
             use rayon::prelude::*;
             let s = &s;
             edges
                 .par_iter()
                 .with_min_len(4096)
-                .map(|&[a, b]| s.plan(a, b).map(|p| Entry { cost: p.cost, a, b }))
+                .filter_map(|&[a, b]| s.plan(a, b).map(|p| Entry { cost: p.cost, a, b }))
                 .collect()
         };
-        let queue = Queue::build(entries.into_iter().flatten());
         drop(edges);
+        let queue = Queue::build(entries);
         s.queue = queue;
         Ok(s)
     }

@@ -6,6 +6,7 @@
 //!
 //! Module map (dependencies point downwards only):
 //!
+//! - [`geom`]: f64 vector helpers on plain arrays, used by every module.
 //! - [`mesh`]: the indexed triangle mesh, topology, rings, validation and file formats.
 //!   Knows no algorithm.
 //! - [`capi`]: the C ABI (`include/densify.h`); the only module with `unsafe` code.
@@ -22,6 +23,7 @@
 pub mod capi;
 pub mod detect;
 pub mod error;
+pub mod geom;
 pub mod ipbench;
 pub mod lod;
 pub mod mesh;

@@ -18,6 +18,7 @@
 //! primitives concatenated). Split copies that a reader has to add for seams are
 //! appended after them, and their weld id points back at the file vertex.
 
+use crate::geom::{cross, dvec, norm, sub};
 pub mod io;
 pub mod rings;
 pub mod topology;
@@ -179,27 +180,6 @@ impl Mesh {
             [0.0; 3]
         }
     }
-}
-
-#[inline]
-fn dvec(p: [f32; 3]) -> [f64; 3] {
-    [p[0] as f64, p[1] as f64, p[2] as f64]
-}
-#[inline]
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-#[inline]
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-#[inline]
-fn norm(a: [f64; 3]) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
 }
 
 #[cfg(test)]

@@ -21,7 +21,9 @@
 //! Zero-area triangles are handled exactly as the union of their three edges.
 
 /// A point or vector in f64.
-pub type V3 = [f64; 3];
+pub use crate::geom::V3;
+use crate::geom::{add_scaled, cross};
+pub(crate) use crate::geom::{dist2, dot, sub};
 
 /// Triangles per leaf at most, unless they cannot be separated.
 const LEAF_SIZE: usize = 4;
@@ -29,32 +31,6 @@ const LEAF_SIZE: usize = 4;
 const MAX_LEAF: usize = 16;
 /// Centroid bins per axis in the SAH build.
 const BINS: usize = 16;
-
-#[inline]
-pub(crate) fn sub(a: V3, b: V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-#[inline]
-pub(crate) fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-#[inline]
-fn add_scaled(a: V3, s: f64, d: V3) -> V3 {
-    [a[0] + s * d[0], a[1] + s * d[1], a[2] + s * d[2]]
-}
-#[inline]
-fn cross(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-#[inline]
-pub(crate) fn dist2(a: V3, b: V3) -> f64 {
-    let d = sub(a, b);
-    dot(d, d)
-}
 
 /// Which Voronoi region of a triangle the closest point lies in (vertex indices 0, 1, 2
 /// stand for a, b, c).

@@ -17,25 +17,9 @@
 //!   (cos of the normal rotation above a threshold) and must not become a sliver
 //!   (quality 4√3·area/Σℓ² below [`MIN_QUALITY`] and worse than before).
 
+use crate::geom::{cross, dot, sub};
 /// Faces of worse quality than this are created only if they were already that bad.
 pub const MIN_QUALITY: f64 = 0.02;
-
-#[inline]
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-#[inline]
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-#[inline]
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
 
 /// Twice the area vector of a triangle and its quality 4√3·area/Σℓ² in [0, 1].
 #[inline]

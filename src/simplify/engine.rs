@@ -8,6 +8,7 @@ use super::heap::{Entry, Queue};
 use super::placement::place;
 use super::quadric::Quadric;
 use super::{FreezeMode, Progress, Simplified, SimplifyOptions};
+use crate::geom::{cross, dot, dvec, sub, unit};
 use crate::mesh::{first_fatal, Mesh, Topology};
 use crate::{Error, Result};
 
@@ -70,32 +71,6 @@ pub struct Simplifier<'m> {
     nbrs_u: Vec<u32>,
     old_w: Vec<u32>,
     killed: Vec<u32>,
-}
-
-#[inline]
-fn dvec(p: [f32; 3]) -> [f64; 3] {
-    [p[0] as f64, p[1] as f64, p[2] as f64]
-}
-#[inline]
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-#[inline]
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-#[inline]
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-#[inline]
-fn unit(a: [f64; 3]) -> Option<[f64; 3]> {
-    let l = dot(a, a).sqrt();
-    (l > 0.0 && l.is_finite()).then(|| [a[0] / l, a[1] / l, a[2] / l])
 }
 
 impl<'m> Simplifier<'m> {

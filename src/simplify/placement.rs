@@ -11,18 +11,10 @@
 //! A *half-edge* collapse (one end frozen) has no choice: the frozen end stays.
 
 use super::quadric::Quadric;
+use crate::geom::{dot, sub};
 
 /// Farthest the optimal point may be from the edge midpoint, in edge lengths.
 const FAR: f64 = 2.0;
-
-#[inline]
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-#[inline]
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
 
 /// The placement of the merged vertex and its cost Q̄(v̄).
 pub fn place(q: &Quadric, u: [f64; 3], w: [f64; 3]) -> ([f64; 3], f64) {

@@ -144,3 +144,57 @@ fn ipbench_scores_ng_and_random_at_equal_counts() {
         .unwrap();
     assert_eq!(r.status.code(), Some(1));
 }
+
+#[test]
+fn simplify_with_detector_freezes_the_detected_ring() {
+    let dir = std::env::temp_dir().join(format!("densify-simplify-detect-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let input = dir.join("in.ply");
+    let mesh = densify::sample::bunny();
+    densify::mesh::io::write(&input, &mesh).unwrap();
+    let out = dir.join("out.ply");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_densify"))
+        .args([
+            "simplify",
+            input.to_str().unwrap(),
+            "--faces",
+            "6000",
+            "--detector",
+            "ng",
+        ])
+        .args(["--ring", "1", "-o", out.to_str().unwrap(), "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let frozen = v["frozen_faces"].as_u64().unwrap();
+    assert!(frozen > 0, "the detector froze nothing: {v}");
+    let faces = v["faces_out"].as_u64().unwrap();
+    assert!((5998..=6000).contains(&faces), "{v}");
+    assert_eq!(
+        densify::mesh::io::read(&out).unwrap().faces.len() as u64,
+        faces
+    );
+    // An unknown detector is refused before anything is written.
+    let bad = dir.join("bad.ply");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_densify"))
+        .args([
+            "simplify",
+            input.to_str().unwrap(),
+            "--faces",
+            "6000",
+            "--detector",
+            "nope",
+        ])
+        .args(["-o", bad.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("unknown detector"));
+    assert!(!bad.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}

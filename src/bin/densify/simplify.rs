@@ -1,6 +1,7 @@
-//! `densify simplify MESH --faces N | --ratio R [--lock-vertices FILE] [--ring auto|0..4]
-//! [--strict-freeze] -o OUT [--json]`.
+//! `densify simplify MESH --faces N | --ratio R [--lock-vertices FILE | --detector NAME]
+//! [--ring auto|0..4] [--strict-freeze] -o OUT [--json]`.
 
+use densify::detect;
 use densify::mesh::{frozen_faces, io, Topology};
 use densify::simplify::{simplify, SimplifyOptions};
 use densify::{Error, Result};
@@ -21,8 +22,18 @@ pub struct Args {
     /// JSON file with the vertices of interest: an array of input vertex indices, or an
     /// object with a `vertices` array (as `densify detect --json` prints). The n-ring
     /// faces around them are frozen.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", conflicts_with = "detector")]
     lock_vertices: Option<PathBuf>,
+    /// Detect the vertices of interest with this detector (`ng`, `random`) and freeze
+    /// their n-ring faces, in one go.
+    #[arg(long, value_name = "NAME")]
+    detector: Option<String>,
+    /// Seed of the detector.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Number of points the `random` detector draws.
+    #[arg(long, default_value_t = 100)]
+    random_points: usize,
     /// Ring size n of the frozen faces: 0 (nothing frozen) to 4, or `auto`: 1 below 3500
     /// target faces, 2 for 3500–5500, 3 above.
     #[arg(long, default_value = "auto")]
@@ -105,9 +116,8 @@ pub fn run(args: Args) -> Result<()> {
             }
         },
     };
-    let frozen = match &args.lock_vertices {
-        None => Vec::new(),
-        Some(p) => {
+    let seeds = match (&args.lock_vertices, &args.detector) {
+        (Some(p), _) => {
             let seeds = read_vertices(p)?;
             if let Some(&bad) = seeds
                 .iter()
@@ -119,6 +129,23 @@ pub fn run(args: Args) -> Result<()> {
                     mesh.file_vertex_count
                 )));
             }
+            Some(seeds)
+        }
+        (None, Some(name)) => {
+            let detector = detect::by_name(name, args.seed, args.random_points)?;
+            let found = detector.detect(&mesh)?;
+            log::info!(
+                "{name}: {} interest vertices in {:.3} s",
+                found.vertices.len(),
+                found.seconds
+            );
+            Some(found.vertices)
+        }
+        (None, None) => None,
+    };
+    let frozen = match seeds {
+        None => Vec::new(),
+        Some(seeds) => {
             let topo = Topology::build(&mesh)?;
             frozen_faces(&topo, &mesh.weld, &seeds, ring)?
         }

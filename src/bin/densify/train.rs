@@ -223,7 +223,7 @@ pub fn run(args: Args) -> Result<()> {
         descriptor: descriptor::names(),
         estimator,
         training: serde_json::json!({
-            "command": std::env::args().collect::<Vec<_>>().join(" "),
+            "command": std::iter::once("densify".to_string()).chain(std::env::args().skip(1)).collect::<Vec<_>>().join(" "),
             "tool_version": env!("CARGO_PKG_VERSION"),
             "meshes": used,
             "curve": {"levels": copts.levels, "per_range": copts.per_range, "metro_samples": args.metro_samples, "detector_seed": args.detector_seed},

@@ -34,6 +34,14 @@ use std::time::Instant;
 /// are lowered until it fits.
 pub const MAX_FROZEN_SHARE: f64 = 0.8;
 
+/// Default Metro samples per direction and level. Metro's own default (10 × the larger
+/// face count, a million samples for a 100k-face input) costs several times the whole
+/// simplification pass; switch points and the manifest need the mean and RMS to a few
+/// percent, which 100 000 samples give (all vertices of the original are sampled in
+/// any case). The maximum is the value most affected: raise this for tight Hausdorff
+/// bounds.
+pub const DEFAULT_METRO_SAMPLES: u64 = 100_000;
+
 /// Settings of [`build`].
 #[derive(Debug, Clone)]
 pub struct LodOptions {
@@ -48,7 +56,8 @@ pub struct LodOptions {
     pub detector: NgOptions,
     /// Simplifier settings; the target is set per level.
     pub simplify: SimplifyOptions,
-    /// Metro samples per direction (default: Metro's 10 × the larger face count).
+    /// Metro samples per direction (default [`DEFAULT_METRO_SAMPLES`]; `None` = Metro's
+    /// own 10 × the larger face count).
     pub metro_samples: Option<u64>,
     /// Screen-coverage rule: switch to a level when its error covers at most this
     /// many pixels (default 1)…
@@ -65,7 +74,7 @@ impl Default for LodOptions {
             rings: None,
             detector: NgOptions::default(),
             simplify: SimplifyOptions::default(),
-            metro_samples: None,
+            metro_samples: Some(DEFAULT_METRO_SAMPLES),
             pixel_error: 1.0,
             screen_height: 1080.0,
         }

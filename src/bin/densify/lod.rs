@@ -43,9 +43,10 @@ pub struct Args {
     /// Neural gas nodes.
     #[arg(long, default_value_t = NgOptions::default().nodes)]
     pub nodes: usize,
-    /// Metro samples per direction per level (default: 10 × the larger face count).
-    #[arg(long)]
-    pub metro_samples: Option<u64>,
+    /// Metro samples per direction per level (0 = Metro's own 10 × the larger face
+    /// count).
+    #[arg(long, default_value_t = builder::DEFAULT_METRO_SAMPLES)]
+    pub metro_samples: u64,
     /// Print the manifest as JSON instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -88,7 +89,7 @@ pub fn run(args: Args) -> Result<()> {
             nodes: args.nodes,
             ..NgOptions::default()
         },
-        metro_samples: args.metro_samples,
+        metro_samples: (args.metro_samples > 0).then_some(args.metro_samples),
         ..LodOptions::default()
     };
     let bar = if std::io::stderr().is_terminal() {

@@ -166,6 +166,10 @@ pub fn build(
     if opts.levels == 0 {
         return Err(Error::input("at least one level is needed"));
     }
+    if let Some(f) = &opts.faces {
+        // Fail on a bad request before the expensive steps.
+        levels::specs(f, opts.rings.as_deref(), input_faces)?;
+    }
     let topo = Topology::build(mesh)?;
 
     // 1. Detection.

@@ -168,6 +168,9 @@ impl Default for FitOptions {
     }
 }
 
+/// Relative errors below this are treated as this in the leave-one-out error ratios.
+pub const ERROR_FLOOR: f64 = 1e-6;
+
 /// Estimator kinds compared by [`leave_one_out`].
 pub const KINDS: [&str; 3] = ["mlp", "linear", "constant"];
 
@@ -221,7 +224,8 @@ pub struct LooSummary {
     pub mean_abs_faces: f64,
     /// Mean |Δu|: the face error as a fraction of the sub-range width.
     pub mean_abs_u: f64,
-    /// Mean |ln(error at prediction / error at target)|.
+    /// Mean |ln(error at prediction / error at target)| (errors floored at
+    /// [`ERROR_FLOOR`]).
     pub mean_abs_log_error: f64,
     /// Mean of (error at prediction − error at target) / error at target (positive:
     /// the predictions were coarser than the targets on average).
@@ -288,9 +292,12 @@ fn summarise(kind: &str, rows: &[LooRow], samples: &[Sample], rule: TargetRule) 
             af += d.abs();
             bias += d;
             au += (up[k] - ut[k]).abs();
+            // Errors under a millionth of the diagonal (f32 rounding of the
+            // coordinates is ~1e-7) count as that: planar parts simplify exactly, and a
+            // zero would make the ratios meaningless.
             let (et, ep) = (
-                r.target_error[k].max(1e-12),
-                r.predicted_error[k].max(1e-12),
+                r.target_error[k].max(ERROR_FLOOR),
+                r.predicted_error[k].max(ERROR_FLOOR),
             );
             le += (ep / et).ln().abs();
             ex += (ep - et) / et;

@@ -58,6 +58,11 @@ fn lod_writes_levels_and_manifest() {
     let d = tmpdir("lod");
     let mesh = d.join("ring.obj");
     torus_obj(&mesh, 80, 40, 0.6, 0.3); // 6400 faces
+                                        // With a material library and a texture, which the OBJ levels must keep.
+    let body = std::fs::read_to_string(&mesh).unwrap();
+    std::fs::write(&mesh, format!("mtllib m.mtl\nusemtl clay\n{body}")).unwrap();
+    std::fs::write(d.join("m.mtl"), "newmtl clay\nmap_Kd tex.png\n").unwrap();
+    std::fs::write(d.join("tex.png"), b"not really a png").unwrap();
     let out = d.join("out");
     let o = densify(&[
         "lod",
@@ -90,6 +95,20 @@ fn lod_writes_levels_and_manifest() {
         .as_str()
         .unwrap()
         .starts_with("sha256:"));
+    assert_eq!(
+        std::fs::read(out.join("tex.png")).unwrap(),
+        b"not really a png"
+    );
+    assert!(out.join("m.mtl").exists());
+    let lod0 = std::fs::read_to_string(out.join("ring_LOD0.obj")).unwrap();
+    assert!(lod0.starts_with("mtllib m.mtl\n"));
+    let back = densify::mesh::io::read(&out.join("ring_LOD3.obj")).unwrap();
+    let mats: Vec<&str> = back
+        .groups
+        .iter()
+        .filter_map(|g| g.material.as_deref())
+        .collect();
+    assert_eq!(mats, vec!["clay"]);
     // Bad usage and bad requests fail cleanly, leaving no manifest behind.
     let bad = d.join("bad");
     let o = densify(&[

@@ -168,6 +168,20 @@ pub fn write_set(
     input: Input,
     settings: serde_json::Value,
 ) -> Result<Manifest> {
+    write_set_with(set, dir, name, format, input, settings, &[])
+}
+
+/// [`write_set`] with extra lines (e.g. `mtllib x.mtl`) written at the top of every
+/// OBJ level; ignored for glTF.
+pub fn write_set_with(
+    set: &LodSet,
+    dir: &Path,
+    name: &str,
+    format: OutputFormat,
+    input: Input,
+    settings: serde_json::Value,
+    obj_preamble: &[String],
+) -> Result<Manifest> {
     if name.is_empty() || name.contains(['/', '\\']) {
         return Err(Error::input(format!("bad output name {name:?}")));
     }
@@ -195,7 +209,13 @@ pub fn write_set(
             let mut files = Vec::new();
             for (i, m) in meshes.iter().enumerate() {
                 let path = dir.join(format!("{name}_LOD{i}.obj"));
-                io::write_as(&path, m, Format::Obj)?;
+                let mut bytes: Vec<u8> = Vec::new();
+                for l in obj_preamble {
+                    bytes.extend_from_slice(l.as_bytes());
+                    bytes.push(b'\n');
+                }
+                bytes.extend(io::to_bytes(m, Format::Obj)?);
+                write_atomic(&path, &bytes)?;
                 files.push(rel(&path));
             }
             (files.clone(), files)

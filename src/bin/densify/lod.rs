@@ -8,7 +8,7 @@ use densify::lod::predictor::{ModelFile, Predictor};
 use densify::{Error, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `densify lod`.
 #[derive(clap::Args, Debug)]
@@ -140,7 +140,19 @@ pub fn run(args: Args) -> Result<()> {
         vertices: mesh.vertex_count(),
         content_hash: hash,
     };
-    let m = manifest::write_set(&set, &args.output, &name, format, input, settings)?;
+    let preamble = match (&args.mesh, format) {
+        (Some(p), OutputFormat::Obj) => material_libraries(p, &args.output)?,
+        _ => Vec::new(),
+    };
+    let m = manifest::write_set_with(
+        &set,
+        &args.output,
+        &name,
+        format,
+        input,
+        settings,
+        &preamble,
+    )?;
     if args.json {
         println!(
             "{}",
@@ -187,4 +199,76 @@ pub fn run(args: Args) -> Result<()> {
         args.output.display()
     );
     Ok(())
+}
+
+/// For an OBJ input: copies its material libraries (and the texture files they name, when
+/// present) into `out` and returns the `mtllib` lines for the level files, so the
+/// levels keep their materials. Other inputs: none.
+fn material_libraries(input: &Path, out: &Path) -> Result<Vec<String>> {
+    let is_obj = input
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+    if !is_obj {
+        return Ok(Vec::new());
+    }
+    let text = String::from_utf8_lossy(&std::fs::read(input).map_err(|source| Error::Io {
+        path: input.to_path_buf(),
+        source,
+    })?)
+    .into_owned();
+    let base = input.parent().unwrap_or(Path::new("."));
+    std::fs::create_dir_all(out).map_err(|source| Error::Io {
+        path: out.to_path_buf(),
+        source,
+    })?;
+    let mut lines = Vec::new();
+    for l in text
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("mtllib "))
+    {
+        let rel = l.trim();
+        let src = base.join(rel);
+        let Ok(mtl) = std::fs::read(&src) else {
+            log::warn!(
+                "material library {} not found; levels name their materials only",
+                src.display()
+            );
+            continue;
+        };
+        let file = Path::new(rel)
+            .file_name()
+            .map(|f| f.to_owned())
+            .unwrap_or_default();
+        // Textures are referenced relative to the library: copy the ones that exist.
+        let mtl_dir = src.parent().unwrap_or(Path::new("."));
+        for t in String::from_utf8_lossy(&mtl).lines() {
+            let t = t.trim();
+            let key = t.split_whitespace().next().unwrap_or("");
+            if key.starts_with("map_") || key == "bump" || key == "disp" || key == "decal" {
+                if let Some(tex) = t.split_whitespace().last() {
+                    let from = mtl_dir.join(tex);
+                    let to = out.join(tex);
+                    if from.is_file() && from.canonicalize().ok() != to.canonicalize().ok() {
+                        if let Some(parent) = to.parent() {
+                            std::fs::create_dir_all(parent).map_err(|source| Error::Io {
+                                path: parent.to_path_buf(),
+                                source,
+                            })?;
+                        }
+                        let bytes = std::fs::read(&from).map_err(|source| Error::Io {
+                            path: from.clone(),
+                            source,
+                        })?;
+                        densify::mesh::io::write_atomic(&to, &bytes)?;
+                    }
+                }
+            }
+        }
+        let dest = out.join(&file);
+        if src.canonicalize().ok() != dest.canonicalize().ok() {
+            densify::mesh::io::write_atomic(&dest, &mtl)?;
+        }
+        lines.push(format!("mtllib {}", file.to_string_lossy()));
+    }
+    Ok(lines)
 }

@@ -100,6 +100,26 @@ fn lod_writes_levels_and_manifest() {
         b"not really a png"
     );
     assert!(out.join("m.mtl").exists());
+    let files: Vec<&str> = m["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap())
+        .collect();
+    assert_eq!(
+        files,
+        vec![
+            "ring_LOD0.obj",
+            "ring_LOD1.obj",
+            "ring_LOD2.obj",
+            "ring_LOD3.obj",
+            "tex.png",
+            "m.mtl"
+        ]
+    );
+    for f in files {
+        assert!(out.join(f).is_file(), "{f}");
+    }
     let lod0 = std::fs::read_to_string(out.join("ring_LOD0.obj")).unwrap();
     assert!(lod0.starts_with("mtllib m.mtl\n"));
     let back = densify::mesh::io::read(&out.join("ring_LOD3.obj")).unwrap();

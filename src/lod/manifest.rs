@@ -168,11 +168,21 @@ pub fn write_set(
     input: Input,
     settings: serde_json::Value,
 ) -> Result<Manifest> {
-    write_set_with(set, dir, name, format, input, settings, &[])
+    write_set_with(set, dir, name, format, input, settings, Extras::default())
 }
 
-/// [`write_set`] with extra lines (e.g. `mtllib x.mtl`) written at the top of every
-/// OBJ level; ignored for glTF.
+/// Extras of [`write_set_with`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Extras<'a> {
+    /// Lines (e.g. `mtllib x.mtl`) written at the top of every OBJ level; ignored for
+    /// glTF.
+    pub obj_preamble: &'a [String],
+    /// Names of files the caller wrote into the folder beside the levels (material
+    /// libraries, textures), listed in the manifest.
+    pub files: &'a [String],
+}
+
+/// [`write_set`] with [`Extras`].
 pub fn write_set_with(
     set: &LodSet,
     dir: &Path,
@@ -180,7 +190,7 @@ pub fn write_set_with(
     format: OutputFormat,
     input: Input,
     settings: serde_json::Value,
-    obj_preamble: &[String],
+    extras: Extras<'_>,
 ) -> Result<Manifest> {
     if name.is_empty() || name.contains(['/', '\\']) {
         return Err(Error::input(format!("bad output name {name:?}")));
@@ -210,7 +220,7 @@ pub fn write_set_with(
             for (i, m) in meshes.iter().enumerate() {
                 let path = dir.join(format!("{name}_LOD{i}.obj"));
                 let mut bytes: Vec<u8> = Vec::new();
-                for l in obj_preamble {
+                for l in extras.obj_preamble {
                     bytes.extend_from_slice(l.as_bytes());
                     bytes.push(b'\n');
                 }
@@ -269,7 +279,10 @@ pub fn write_set_with(
         interest_points: set.detection.vertices.len(),
         detector: serde_json::json!({ "name": set.detection.detector, "params": set.detection.params }),
         levels,
-        files,
+        files: files
+            .into_iter()
+            .chain(extras.files.iter().cloned())
+            .collect(),
         timings: timings_json(&set.timings),
     };
     let text = serde_json::to_vec_pretty(&manifest).expect("manifest serialises");

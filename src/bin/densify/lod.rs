@@ -140,9 +140,9 @@ pub fn run(args: Args) -> Result<()> {
         vertices: mesh.vertex_count(),
         content_hash: hash,
     };
-    let preamble = match (&args.mesh, format) {
+    let (preamble, copied) = match (&args.mesh, format) {
         (Some(p), OutputFormat::Obj) => material_libraries(p, &args.output)?,
-        _ => Vec::new(),
+        _ => (Vec::new(), Vec::new()),
     };
     let m = manifest::write_set_with(
         &set,
@@ -151,7 +151,10 @@ pub fn run(args: Args) -> Result<()> {
         format,
         input,
         settings,
-        &preamble,
+        manifest::Extras {
+            obj_preamble: &preamble,
+            files: &copied,
+        },
     )?;
     if args.json {
         println!(
@@ -204,13 +207,14 @@ pub fn run(args: Args) -> Result<()> {
 /// For an OBJ input: copies its material libraries (and the texture files they name, when
 /// present) into `out` and returns the `mtllib` lines for the level files, so the
 /// levels keep their materials. Other inputs: none.
-fn material_libraries(input: &Path, out: &Path) -> Result<Vec<String>> {
+fn material_libraries(input: &Path, out: &Path) -> Result<(Vec<String>, Vec<String>)> {
     let is_obj = input
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
     if !is_obj {
-        return Ok(Vec::new());
+        return Ok((Vec::new(), Vec::new()));
     }
+    let mut copied = Vec::new();
     let text = String::from_utf8_lossy(&std::fs::read(input).map_err(|source| Error::Io {
         path: input.to_path_buf(),
         source,
@@ -260,6 +264,7 @@ fn material_libraries(input: &Path, out: &Path) -> Result<Vec<String>> {
                             source,
                         })?;
                         densify::mesh::io::write_atomic(&to, &bytes)?;
+                        copied.push(tex.to_string());
                     }
                 }
             }
@@ -267,8 +272,9 @@ fn material_libraries(input: &Path, out: &Path) -> Result<Vec<String>> {
         let dest = out.join(&file);
         if src.canonicalize().ok() != dest.canonicalize().ok() {
             densify::mesh::io::write_atomic(&dest, &mtl)?;
+            copied.push(file.to_string_lossy().into_owned());
         }
         lines.push(format!("mtllib {}", file.to_string_lossy()));
     }
-    Ok(lines)
+    Ok((lines, copied))
 }

@@ -31,8 +31,11 @@ use serde::Serialize;
 use std::time::Instant;
 
 /// A level's frozen set may take at most this share of its face budget; larger rings
-/// are lowered until it fits.
-pub const MAX_FROZEN_SHARE: f64 = 0.8;
+/// are lowered until it fits. With more, the free part is crushed to make room (on a
+/// 10k-face textured bunny whose ring-2 set is two thirds of LOD0's budget, the mean
+/// error of LOD0 was ten times that of ring 1), and since the levels form one chain
+/// the coarser levels inherit the damage.
+pub const MAX_FROZEN_SHARE: f64 = 0.5;
 
 /// Default Metro samples per direction and level. Metro's own default (10 × the larger
 /// face count, a million samples for a 100k-face input) costs several times the whole

@@ -31,8 +31,19 @@ use serde::Serialize;
 use std::time::Instant;
 
 /// A level's frozen set may take at most this share of its face budget; larger rings
-/// are lowered until it fits.
-pub const MAX_FROZEN_SHARE: f64 = 0.8;
+/// are lowered until it fits. With more, the free part is crushed to make room (on a
+/// 10k-face textured bunny whose ring-2 set is two thirds of LOD0's budget, the mean
+/// error of LOD0 was ten times that of ring 1), and since the levels form one chain
+/// the coarser levels inherit the damage.
+pub const MAX_FROZEN_SHARE: f64 = 0.5;
+
+/// Default Metro samples per direction and level. Metro's own default (10 × the larger
+/// face count, a million samples for a 100k-face input) costs several times the whole
+/// simplification pass; switch points and the manifest need the mean and RMS to a few
+/// percent, which 100 000 samples give (all vertices of the original are sampled in
+/// any case). The maximum is the value most affected: raise this for tight Hausdorff
+/// bounds.
+pub const DEFAULT_METRO_SAMPLES: u64 = 100_000;
 
 /// Settings of [`build`].
 #[derive(Debug, Clone)]
@@ -48,7 +59,8 @@ pub struct LodOptions {
     pub detector: NgOptions,
     /// Simplifier settings; the target is set per level.
     pub simplify: SimplifyOptions,
-    /// Metro samples per direction (default: Metro's 10 × the larger face count).
+    /// Metro samples per direction (default [`DEFAULT_METRO_SAMPLES`]; `None` = Metro's
+    /// own 10 × the larger face count).
     pub metro_samples: Option<u64>,
     /// Screen-coverage rule: switch to a level when its error covers at most this
     /// many pixels (default 1)…
@@ -65,7 +77,7 @@ impl Default for LodOptions {
             rings: None,
             detector: NgOptions::default(),
             simplify: SimplifyOptions::default(),
-            metro_samples: None,
+            metro_samples: Some(DEFAULT_METRO_SAMPLES),
             pixel_error: 1.0,
             screen_height: 1080.0,
         }
@@ -156,6 +168,10 @@ pub fn build(
     let range = levels::level_range(input_faces)?;
     if opts.levels == 0 {
         return Err(Error::input("at least one level is needed"));
+    }
+    if let Some(f) = &opts.faces {
+        // Fail on a bad request before the expensive steps.
+        levels::specs(f, opts.rings.as_deref(), input_faces)?;
     }
     let topo = Topology::build(mesh)?;
 

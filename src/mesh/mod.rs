@@ -21,6 +21,7 @@
 use crate::geom::{cross, dvec, norm, sub};
 pub mod io;
 pub mod rings;
+pub mod shapes;
 pub mod topology;
 pub mod validate;
 

@@ -64,80 +64,6 @@ pub fn cube(n: usize) -> Mesh {
     Mesh::from_triangles(p, f)
 }
 
-/// Icosphere of radius 1 with `k` subdivisions (20·4^k faces).
-pub fn sphere(k: usize) -> Mesh {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut p: Vec<[f64; 3]> = vec![
-        [-1.0, t, 0.0],
-        [1.0, t, 0.0],
-        [-1.0, -t, 0.0],
-        [1.0, -t, 0.0],
-        [0.0, -1.0, t],
-        [0.0, 1.0, t],
-        [0.0, -1.0, -t],
-        [0.0, 1.0, -t],
-        [t, 0.0, -1.0],
-        [t, 0.0, 1.0],
-        [-t, 0.0, -1.0],
-        [-t, 0.0, 1.0],
-    ];
-    let mut f: Vec<[u32; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..k {
-        let mut mid = std::collections::BTreeMap::new();
-        let mut nf = Vec::new();
-        for t in &f {
-            let mut m = [0u32; 3];
-            for e in 0..3 {
-                let (a, b) = (t[e], t[(e + 1) % 3]);
-                let key = (a.min(b), a.max(b));
-                m[e] = *mid.entry(key).or_insert_with(|| {
-                    let (pa, pb) = (p[a as usize], p[b as usize]);
-                    p.push([
-                        (pa[0] + pb[0]) / 2.0,
-                        (pa[1] + pb[1]) / 2.0,
-                        (pa[2] + pb[2]) / 2.0,
-                    ]);
-                    (p.len() - 1) as u32
-                });
-            }
-            nf.push([t[0], m[0], m[2]]);
-            nf.push([t[1], m[1], m[0]]);
-            nf.push([t[2], m[2], m[1]]);
-            nf.push([m[0], m[1], m[2]]);
-        }
-        f = nf;
-    }
-    let p = p
-        .iter()
-        .map(|v| {
-            let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-            [(v[0] / l) as f32, (v[1] / l) as f32, (v[2] / l) as f32]
-        })
-        .collect();
-    Mesh::from_triangles(p, f)
-}
-
 /// Torus with major radius 1, minor radius r, n×m quads, outward facing.
 pub fn torus(n: usize, m: usize, r: f32) -> Mesh {
     let mut p = Vec::new();
@@ -178,4 +104,9 @@ impl Rng {
     pub fn unit(&mut self) -> f64 {
         (self.next() >> 11) as f64 / (1u64 << 53) as f64
     }
+}
+
+/// Unit icosphere with `k` subdivisions (20·4^k faces).
+pub fn sphere(k: usize) -> Mesh {
+    densify::mesh::shapes::icosphere(k as u32, 1.0)
 }

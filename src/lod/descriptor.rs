@@ -34,6 +34,7 @@
 
 use super::dense::symmetric_eigenvalues3;
 use super::rng::SplitMix64;
+use crate::geom::{cross, dot, norm, sub};
 use crate::mesh::{frozen_faces, Topology};
 use crate::{Error, Mesh, Result};
 
@@ -390,23 +391,6 @@ fn tri_normal(pos: &[[f64; 3]], f: &[u32; 3]) -> [f64; 3] {
     } else {
         [0.0; 3]
     }
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
 }
 
 #[cfg(test)]

@@ -147,13 +147,12 @@ fn ipbench_scores_ng_and_random_at_equal_counts() {
 
 #[test]
 fn simplify_with_detector_freezes_the_detected_ring() {
-    let dir = std::env::temp_dir().join(format!("densify-simplify-detect-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = tmp("simplify-detect");
     let input = dir.join("in.ply");
     let mesh = densify::sample::bunny();
     densify::mesh::io::write(&input, &mesh).unwrap();
     let out = dir.join("out.ply");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_densify"))
+    let run = bin()
         .args([
             "simplify",
             input.to_str().unwrap(),
@@ -181,7 +180,7 @@ fn simplify_with_detector_freezes_the_detected_ring() {
     );
     // An unknown detector is refused before anything is written.
     let bad = dir.join("bad.ply");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_densify"))
+    let run = bin()
         .args([
             "simplify",
             input.to_str().unwrap(),

@@ -57,6 +57,13 @@ fn main() -> densify::Result<()> {
     let runs = take("--runs", 3);
     // Decimation (U2) is skipped above this many faces (it costs seconds there).
     let u2_max = take("--u2-max-faces", usize::MAX);
+    // `--prereduce-x10 K`: NgOptions::prereduce = K / 10 (default: the library's).
+    let prereduce = take("--prereduce-x10", usize::MAX);
+    // `--save DIR` writes every (subdivided) mesh there as PLY, for other tools.
+    let save = args
+        .iter()
+        .position(|a| a == "--save")
+        .map(|i| args.drain(i..=i + 1).nth(1).expect("a directory"));
     for path in &args {
         let mut mesh = densify::mesh::io::read(std::path::Path::new(path))?;
         mesh.weld_by_position();
@@ -67,14 +74,26 @@ fn main() -> densify::Result<()> {
                     mesh.welded_faces(),
                 ));
             }
+            if let Some(dir) = &save {
+                let name = std::path::Path::new(path)
+                    .file_stem()
+                    .unwrap()
+                    .to_string_lossy();
+                let out = std::path::Path::new(dir).join(format!("{name}_x{level}.ply"));
+                densify::mesh::io::write(&out, &mesh)?;
+            }
             for cloud in [SparseCloud::RandomVertices, SparseCloud::Decimate] {
                 if cloud == SparseCloud::Decimate && mesh.face_count() > u2_max {
                     continue;
                 }
-                let det = NgDetector::new(NgOptions {
+                let mut opts = NgOptions {
                     sparse_cloud: cloud,
                     ..NgOptions::default()
-                });
+                };
+                if prereduce != usize::MAX {
+                    opts.prereduce = prereduce as f64 / 10.0;
+                }
+                let det = NgDetector::new(opts);
                 let mut total = Vec::new();
                 let mut stages: Vec<Vec<f64>> = Vec::new();
                 let mut names = Vec::new();

@@ -9,7 +9,8 @@
 //! - [`chl_edges`]: for every surface sample, the edge between its nearest and
 //!   second-nearest node (exact grid search, ties by node index). Only nodes whose Voronoi cells
 //!   touch on the surface are joined, so a closed object is never tessellated through its
-//!   interior or from front to back.
+//!   interior or from front to back. The queries run in parallel; the edge set is
+//!   sorted, so it does not depend on the thread count.
 //! - [`delaunay2d_edges`]: 2D Delaunay of the nodes projected on their principal plane —
 //!   right for height fields only.
 //! - [`interest_nodes`]: τ = mean length over the unique edges; rule R1 marks every node
@@ -17,6 +18,7 @@
 //!   Nodes without edges are never marked.
 
 use super::grid::PointGrid;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use spade::{DelaunayTriangulation, Point2, Triangulation};
 
@@ -47,14 +49,24 @@ pub fn chl_edges(nodes: &[[f32; 3]], samples: &[[f32; 3]]) -> Vec<[u32; 2]> {
         return Vec::new();
     }
     let grid = PointGrid::new(nodes, 0.25);
+    // Each sample's edge depends on that sample alone, and the union is sorted, so the
+    // parallel queries give the same edge set on any thread count.
     let mut edges: Vec<[u32; 2]> = samples
-        .iter()
-        .filter_map(|s| match grid.nearest::<2>(s) {
-            [Some((_, a)), Some((_, b))] => Some(if a < b { [a, b] } else { [b, a] }),
-            _ => None,
+        .par_chunks(4096)
+        .flat_map_iter(|chunk| {
+            let mut e: Vec<[u32; 2]> = chunk
+                .iter()
+                .filter_map(|s| match grid.nearest::<2>(s) {
+                    [Some((_, a)), Some((_, b))] => Some(if a < b { [a, b] } else { [b, a] }),
+                    _ => None,
+                })
+                .collect();
+            e.sort_unstable();
+            e.dedup();
+            e
         })
         .collect();
-    edges.sort_unstable();
+    edges.par_sort_unstable();
     edges.dedup();
     edges
 }

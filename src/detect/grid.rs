@@ -4,8 +4,14 @@
 //! distance is below the nearest a point in ring r + 1 could be, ((r − ε)·h)². Ties go to
 //! the lower point index, so results do not depend on the visiting order.
 //!
-//! Built in O(n), allocation-free queries; used for the competitive Hebbian graph (2-NN
+//! Built in O(n) (the cell of every point is computed in parallel, the counting sort is
+//! sequential, so the grid is the same on any thread count), allocation-free queries; used for the competitive Hebbian graph (2-NN
 //! of every surface sample among the nodes) and for mapping nodes to mesh vertices.
+
+use rayon::prelude::*;
+
+/// Points per parallel work item when building a grid.
+const CHUNK: usize = 1 << 14;
 
 /// A uniform grid over a point set.
 #[derive(Debug, Clone)]
@@ -23,14 +29,30 @@ impl<'a> PointGrid<'a> {
     /// A grid with about `per_cell` points per cell of the bounding box volume.
     /// Points must be finite.
     pub fn new(pts: &'a [[f32; 3]], per_cell: f64) -> PointGrid<'a> {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for p in pts {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k] as f64);
-                hi[k] = hi[k].max(p[k] as f64);
-            }
-        }
+        // Minima and maxima do not depend on the order of evaluation, so the parallel
+        // reduction gives the same box on any thread count.
+        let (mut lo, mut hi) = pts
+            .par_chunks(CHUNK)
+            .map(|c| {
+                let mut lo = [f64::INFINITY; 3];
+                let mut hi = [f64::NEG_INFINITY; 3];
+                for p in c {
+                    for k in 0..3 {
+                        lo[k] = lo[k].min(p[k] as f64);
+                        hi[k] = hi[k].max(p[k] as f64);
+                    }
+                }
+                (lo, hi)
+            })
+            .reduce(
+                || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+                |a, b| {
+                    (
+                        [0, 1, 2].map(|k| a.0[k].min(b.0[k])),
+                        [0, 1, 2].map(|k| a.1[k].max(b.1[k])),
+                    )
+                },
+            );
         if pts.is_empty() {
             lo = [0.0; 3];
             hi = [0.0; 3];
@@ -56,7 +78,11 @@ impl<'a> PointGrid<'a> {
             start: vec![0u32; n_cells + 1],
             items: vec![0u32; pts.len()],
         };
-        let cell_of: Vec<u32> = pts.iter().map(|p| g.cell_index(g.cell(p)) as u32).collect();
+        let cell_of: Vec<u32> = pts
+            .par_iter()
+            .with_min_len(CHUNK)
+            .map(|p| g.cell_index(g.cell(p)) as u32)
+            .collect();
         for &c in &cell_of {
             g.start[c as usize + 1] += 1;
         }

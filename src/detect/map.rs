@@ -3,6 +3,7 @@
 
 use super::grid::PointGrid;
 use crate::Mesh;
+use rayon::prelude::*;
 
 /// For each point, the nearest vertex among `candidates` (vertex indices of `mesh`);
 /// the result is sorted and deduplicated. Empty when `candidates` is empty.
@@ -11,13 +12,13 @@ pub fn nearest_vertices(mesh: &Mesh, candidates: &[u32], points: &[[f32; 3]]) ->
         return Vec::new();
     }
     let pos: Vec<[f32; 3]> = candidates
-        .iter()
+        .par_iter()
         .map(|&v| mesh.positions[v as usize])
         .collect();
     // `candidates` ascending, so the grid's tie rule (lower slot) is lower vertex index.
     let grid = PointGrid::new(&pos, 4.0);
     let mut out: Vec<u32> = points
-        .iter()
+        .par_iter()
         .filter_map(|p| grid.nearest::<1>(p)[0].map(|(_, i)| candidates[i as usize]))
         .collect();
     out.sort_unstable();

@@ -237,6 +237,10 @@ pub struct NgOptions {
     pub sparse_points: Option<usize>,
     /// How the sparse cloud is drawn (default U2, quadric decimation).
     pub sparse_cloud: SparseCloud,
+    /// U2 on big meshes: with more than `prereduce`·NS vertices, the mesh is first
+    /// reduced to about that many by vertex clustering (one O(F) pass) and the quadric
+    /// decimation runs on the result (default 1.5; 0 = always decimate the input itself).
+    pub prereduce: f64,
     /// Initial step size ε_i (default 0.5).
     pub eps_i: f64,
     /// Final step size ε_f (default 0.005).
@@ -271,6 +275,7 @@ impl Default for NgOptions {
             nodes: 1500,
             sparse_points: None,
             sparse_cloud: SparseCloud::Decimate,
+            prereduce: 1.5,
             eps_i: 0.5,
             eps_f: 0.005,
             lambda_i: 10.0,
@@ -338,6 +343,12 @@ impl Detector for NgDetector {
                 o.epochs
             )));
         }
+        if !(o.prereduce.is_finite() && o.prereduce >= 0.0) {
+            return Err(Error::input(format!(
+                "neural gas: prereduce must be a finite number ≥ 0, got {}",
+                o.prereduce
+            )));
+        }
         let cand = candidate_vertices(mesh)?;
         if cand.len() < 3 {
             return Err(Error::input(format!(
@@ -358,7 +369,7 @@ impl Detector for NgDetector {
                 o.nodes
             );
         }
-        let cloud = sampling::sparse_cloud(mesh, &cand, ns, o.sparse_cloud, o.seed)?;
+        let cloud = sampling::sparse_cloud(mesh, &cand, ns, o.sparse_cloud, o.seed, o.prereduce)?;
         // Decimation may leave a few vertices more or fewer than asked.
         let ns = cloud.len();
         if ns < 3 {
@@ -434,6 +445,7 @@ impl Detector for NgDetector {
             "nodes": nodes,
             "sparse_points": ns,
             "sparse_cloud": o.sparse_cloud,
+            "prereduce": o.prereduce,
             "eps_i": params.eps_i,
             "eps_f": params.eps_f,
             "lambda_i": params.lambda_i,
@@ -554,6 +566,70 @@ mod tests {
             .flat_map(|(x, y)| (0..3).map(move |k| (x[k] - y[k]).abs()))
             .fold(0.0, f64::max);
         assert!(diff < 1e-8, "max difference {diff}");
+    }
+
+    /// The training loop with the ranking done the slow, obvious way: every node's key,
+    /// a full sort, the first K.
+    fn train_by_full_sort(data: &[[f32; 3]], p: &GasParams) -> Vec<[f64; 3]> {
+        let n = p.nodes;
+        let idx: Vec<u32> = (0..data.len() as u32).collect();
+        let init = sampling::random_subset(&idx, n, p.seed ^ INIT_SALT);
+        let mut w: Vec<[f64; 3]> = init
+            .iter()
+            .map(|&i| data[i as usize].map(|c| c as f64))
+            .collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
+        let ln_inv_delta = (1.0 / p.truncation).ln();
+        for t in 0..p.steps {
+            let frac = t as f64 / p.steps as f64;
+            let eps = p.eps_i * ((p.eps_f / p.eps_i).ln() * frac).exp();
+            let lam = p.lambda_i * ((p.lambda_f / p.lambda_i).ln() * frac).exp();
+            let x = data[below(&mut rng, data.len())];
+            let k = ((lam * ln_inv_delta).ceil() as usize).clamp(1, n);
+            let mut keys: Vec<u64> = w
+                .iter()
+                .enumerate()
+                .map(|(i, q)| {
+                    let d = [0, 1, 2].map(|c| q[c] as f32 - x[c]);
+                    let b = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).to_bits();
+                    ((b as u64) << 32) | i as u64
+                })
+                .collect();
+            keys.sort_unstable();
+            let mut h = eps;
+            let q = (-1.0 / lam).exp();
+            for &kk in &keys[..k] {
+                let wi = &mut w[(kk & 0xffff_ffff) as usize];
+                for c in 0..3 {
+                    wi[c] += h * (x[c] as f64 - wi[c]);
+                }
+                h *= q;
+                if h == 0.0 {
+                    break;
+                }
+            }
+        }
+        w
+    }
+
+    #[test]
+    fn fast_ranking_equals_a_full_sort_bit_for_bit() {
+        // Clustered data (many near-ties) and a node count that is not a multiple of the
+        // block or the stride, with λ_i = 10 (the default) and λ_i = N/2 (wide ranks).
+        let mut data = uniform(2000, 1.0, 1.0, 11);
+        data.extend(uniform(500, 0.01, 0.01, 12));
+        for lambda_i in [10.0, 101.0 / 2.0] {
+            let p = GasParams {
+                lambda_i,
+                ..params(101, 6000)
+            };
+            let fast = train(&data, &p).unwrap();
+            let slow = train_by_full_sort(&data, &p);
+            assert!(fast
+                .iter()
+                .zip(&slow)
+                .all(|(a, b)| a.map(f64::to_bits) == b.map(f64::to_bits)));
+        }
     }
 
     #[test]

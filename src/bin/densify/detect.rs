@@ -21,6 +21,10 @@ pub struct DetectorArgs {
     /// Sparse cloud: random (U1) or decimate (U2).
     #[arg(long, value_parser = ["random", "decimate"])]
     pub sparse: Option<String>,
+    /// Decimated cloud on big meshes: cluster to about this many times NS vertices first
+    /// when the mesh has more (default 1.5; 0 = decimate the input itself).
+    #[arg(long)]
+    pub prereduce: Option<f64>,
     /// Training length in epochs (t_max = epochs · NS).
     #[arg(long)]
     pub epochs: Option<f64>,
@@ -69,11 +73,13 @@ impl DetectorArgs {
             ..NgOptions::default()
         };
         if let Some(s) = &self.sparse {
-            o.sparse_cloud = if s == "decimate" {
-                SparseCloud::Decimate
-            } else {
-                SparseCloud::RandomVertices
+            o.sparse_cloud = match s.as_str() {
+                "decimate" => SparseCloud::Decimate,
+                _ => SparseCloud::RandomVertices,
             };
+        }
+        if let Some(v) = self.prereduce {
+            o.prereduce = v;
         }
         if let Some(e) = self.epochs {
             o.epochs = e;

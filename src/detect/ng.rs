@@ -104,12 +104,12 @@ pub fn train(data: &[[f32; 3]], p: &GasParams) -> Result<Vec<[f64; 3]>> {
         .iter()
         .map(|&i| data[i as usize].map(|c| c as f64))
         .collect();
-    let mut xs: Vec<f32> = w.iter().map(|q| q[0] as f32).collect();
-    let mut ys: Vec<f32> = w.iter().map(|q| q[1] as f32).collect();
-    let mut zs: Vec<f32> = w.iter().map(|q| q[2] as f32).collect();
-    let mut bits = vec![0u32; n];
+    // Ranking state: f32 copies of the nodes in *slot* order, which is re-sorted along a
+    // Z-order curve every `REORDER` steps so that nearby nodes sit in nearby slots (the
+    // block scan of [`Ranker::nearest_k`] then skips long runs of far blocks). Keys carry
+    // the node index, not the slot, so the ranking does not depend on the slot order.
+    let mut r = Ranker::new(&w);
     let mut keys = vec![0u64; n];
-    let mut sub = Vec::with_capacity(n / STRIDE + 1);
     let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
     let ln_eps = (p.eps_f / p.eps_i).ln();
     let ln_lam = (p.lambda_f / p.lambda_i).ln();
@@ -120,17 +120,19 @@ pub fn train(data: &[[f32; 3]], p: &GasParams) -> Result<Vec<[f64; 3]>> {
     };
     let steps = p.steps.max(1) as f64;
     for t in 0..p.steps {
+        if t % REORDER == 0 {
+            r.reorder();
+        }
         let frac = t as f64 / steps;
         let eps = p.eps_i * (ln_eps * frac).exp();
         let lam = p.lambda_i * (ln_lam * frac).exp();
         let x = data[below(&mut rng, data.len())];
-        distance_bits(&xs, &ys, &zs, x, &mut bits);
         let k = if ln_inv_delta.is_finite() {
             ((lam * ln_inv_delta).ceil() as usize).clamp(1, n)
         } else {
             n
         };
-        let k = nearest_k(&bits, k, &mut sub, &mut keys);
+        let k = r.nearest_k(x, k, &mut keys);
         let q = (-1.0 / lam).exp();
         let xd = x.map(|c| c as f64);
         let mut h = eps;
@@ -140,9 +142,7 @@ pub fn train(data: &[[f32; 3]], p: &GasParams) -> Result<Vec<[f64; 3]>> {
             wi[0] += h * (xd[0] - wi[0]);
             wi[1] += h * (xd[1] - wi[1]);
             wi[2] += h * (xd[2] - wi[2]);
-            xs[i] = wi[0] as f32;
-            ys[i] = wi[1] as f32;
-            zs[i] = wi[2] as f32;
+            r.set(i, *wi);
             h *= q;
             if h == 0.0 {
                 break;
@@ -152,63 +152,236 @@ pub fn train(data: &[[f32; 3]], p: &GasParams) -> Result<Vec<[f64; 3]>> {
     Ok(w)
 }
 
-/// Bits of the f32 squared distance of every node to `x`. For non-negative floats the
-/// bit patterns order like the values, so sorting `(bits << 32) | index` ranks by
-/// distance with ties broken by node index.
-#[inline]
-fn distance_bits(xs: &[f32], ys: &[f32], zs: &[f32], x: [f32; 3], bits: &mut [u32]) {
-    let n = bits.len();
-    let (xs, ys, zs) = (&xs[..n], &ys[..n], &zs[..n]);
-    for i in 0..n {
-        let dx = xs[i] - x[0];
-        let dy = ys[i] - x[1];
-        let dz = zs[i] - x[2];
-        bits[i] = (dx * dx + dy * dy + dz * dz).to_bits();
+/// Steps between two re-sorts of the ranking slots.
+const REORDER: usize = 1024;
+
+/// Stride of the subsample that estimates the k-th distance in [`Ranker::nearest_k`].
+const STRIDE: usize = 16;
+
+/// Slots per block of the candidate scan in [`Ranker::nearest_k`].
+const BLOCK: usize = 8;
+
+/// Slots per group with a bounding box (a multiple of `BLOCK`).
+const GROUP: usize = 64;
+
+/// The nodes as f32 structure-of-arrays in slot order, for ranking.
+struct Ranker {
+    xs: Vec<f32>,
+    ys: Vec<f32>,
+    zs: Vec<f32>,
+    /// Node index of each slot.
+    node: Vec<u32>,
+    /// Slot of each node.
+    slot: Vec<u32>,
+    /// Bounding box `[lo, hi]` of the slots of each group of `GROUP` slots (grown when a
+    /// node moves, recomputed at each re-sort).
+    boxes: Vec<[[f32; 3]; 2]>,
+    sub: Vec<u32>,
+}
+
+/// The sort key of node `i` at squared distance `d`: for non-negative floats the bit
+/// patterns order like the values, so sorting `(bits << 32) | index` ranks by distance
+/// with ties broken by node index.
+#[inline(always)]
+fn key(i: u32, d: f32) -> u64 {
+    ((d.to_bits() as u64) << 32) | i as u64
+}
+
+impl Ranker {
+    fn new(w: &[[f64; 3]]) -> Ranker {
+        let n = w.len();
+        Ranker {
+            xs: w.iter().map(|q| q[0] as f32).collect(),
+            ys: w.iter().map(|q| q[1] as f32).collect(),
+            zs: w.iter().map(|q| q[2] as f32).collect(),
+            node: (0..n as u32).collect(),
+            slot: (0..n as u32).collect(),
+            boxes: vec![[[0.0; 3]; 2]; n / GROUP],
+            sub: Vec::with_capacity(n / STRIDE + 1),
+        }
+    }
+
+    /// Recomputes the group boxes.
+    fn fit_boxes(&mut self) {
+        for (g, b) in self.boxes.iter_mut().enumerate() {
+            let r = g * GROUP..(g + 1) * GROUP;
+            for (k, c) in [&self.xs[r.clone()], &self.ys[r.clone()], &self.zs[r]]
+                .into_iter()
+                .enumerate()
+            {
+                b[0][k] = c.iter().cloned().fold(f32::INFINITY, f32::min);
+                b[1][k] = c.iter().cloned().fold(f32::NEG_INFINITY, f32::max);
+            }
+        }
+    }
+
+    /// Stores node `i`'s new position.
+    #[inline]
+    fn set(&mut self, i: usize, p: [f64; 3]) {
+        let s = self.slot[i] as usize;
+        let q = p.map(|c| c as f32);
+        self.xs[s] = q[0];
+        self.ys[s] = q[1];
+        self.zs[s] = q[2];
+        if let Some(b) = self.boxes.get_mut(s / GROUP) {
+            for k in 0..3 {
+                b[0][k] = b[0][k].min(q[k]);
+                b[1][k] = b[1][k].max(q[k]);
+            }
+        }
+    }
+
+    /// Re-sorts the slots by the Z-order code of the node positions (10 bits per axis
+    /// over their bounding box), ties by node index.
+    fn reorder(&mut self) {
+        let n = self.node.len();
+        let mut lo = [f32::INFINITY; 3];
+        let mut hi = [f32::NEG_INFINITY; 3];
+        for s in 0..n {
+            for (k, c) in [self.xs[s], self.ys[s], self.zs[s]].into_iter().enumerate() {
+                lo[k] = lo[k].min(c);
+                hi[k] = hi[k].max(c);
+            }
+        }
+        let scale = [0, 1, 2].map(|k| {
+            let e = hi[k] - lo[k];
+            if e > 0.0 {
+                1023.0 / e
+            } else {
+                0.0
+            }
+        });
+        let mut order: Vec<(u32, u32, u32)> = (0..n)
+            .map(|s| {
+                let c = [self.xs[s], self.ys[s], self.zs[s]];
+                let q = [0, 1, 2].map(|k| (((c[k] - lo[k]) * scale[k]) as u32).min(1023));
+                (morton10(q), self.node[s], s as u32)
+            })
+            .collect();
+        order.sort_unstable();
+        let (xs, ys, zs) = (self.xs.clone(), self.ys.clone(), self.zs.clone());
+        for (s, &(_, node, old)) in order.iter().enumerate() {
+            let old = old as usize;
+            self.xs[s] = xs[old];
+            self.ys[s] = ys[old];
+            self.zs[s] = zs[old];
+            self.node[s] = node;
+            self.slot[node as usize] = s as u32;
+        }
+        self.fit_boxes();
+    }
+
+    /// Puts the `k` smallest sort keys with respect to `x`, ascending, in `keys[..k]`
+    /// and returns `k`.
+    ///
+    /// A threshold T is estimated from every `STRIDE`-th slot (a slightly generous rank
+    /// in that subsample); the nodes with distance ≤ T are collected by a scan that
+    /// computes `BLOCK` distances at a time and skips blocks without a candidate. If
+    /// there are at least `k` candidates they contain the `k` smallest keys (every other
+    /// node is farther than all of them), which are then selected and sorted; otherwise
+    /// every node is. The result is exactly the first `k` of the fully sorted key
+    /// sequence, whatever the slot order and T.
+    fn nearest_k(&mut self, x: [f32; 3], k: usize, keys: &mut [u64]) -> usize {
+        let n = self.node.len();
+        let (xs, ys, zs, node) = (&self.xs[..n], &self.ys[..n], &self.zs[..n], &self.node[..n]);
+        let dist = |s: usize| {
+            let dx = xs[s] - x[0];
+            let dy = ys[s] - x[1];
+            let dz = zs[s] - x[2];
+            dx * dx + dy * dy + dz * dz
+        };
+        let all = |keys: &mut [u64]| {
+            for (s, out) in keys.iter_mut().enumerate() {
+                *out = key(node[s], dist(s));
+            }
+        };
+        if 2 * k >= n {
+            all(keys);
+            keys.select_nth_unstable(k - 1);
+            keys[..k].sort_unstable();
+            return k;
+        }
+        let sub = &mut self.sub;
+        sub.clear();
+        sub.extend((0..n).step_by(STRIDE).map(|s| dist(s).to_bits()));
+        let r = (k * 3 / (2 * STRIDE) + 2).min(sub.len() - 1);
+        let (_, &mut t, _) = sub.select_nth_unstable(r);
+        // Non-negative, non-NaN floats compare like their bits.
+        let t = f32::from_bits(t);
+        let mut m = 0;
+        // A group whose box is farther than T holds no candidate. The box distance is
+        // computed with the same operations in the same order as a node's, and rounding
+        // is monotone, so it never exceeds the distance of a node inside the box.
+        let (boxes, n_grouped) = (&self.boxes, self.boxes.len() * GROUP);
+        for (g, bx) in boxes.iter().enumerate() {
+            let gap = [0, 1, 2].map(|k| {
+                if x[k] < bx[0][k] {
+                    bx[0][k] - x[k]
+                } else if x[k] > bx[1][k] {
+                    x[k] - bx[1][k]
+                } else {
+                    0.0
+                }
+            });
+            if gap[0] * gap[0] + gap[1] * gap[1] + gap[2] * gap[2] > t {
+                continue;
+            }
+            let r = g * GROUP..(g + 1) * GROUP;
+            let blocks = xs[r.clone()]
+                .chunks_exact(BLOCK)
+                .zip(ys[r.clone()].chunks_exact(BLOCK))
+                .zip(zs[r].chunks_exact(BLOCK));
+            for (b, ((bx, by), bz)) in blocks.enumerate() {
+                // The same expression as `dist`, spelt out for the vectoriser.
+                let mut d = [0f32; BLOCK];
+                for j in 0..BLOCK {
+                    let dx = bx[j] - x[0];
+                    let dy = by[j] - x[1];
+                    let dz = bz[j] - x[2];
+                    d[j] = dx * dx + dy * dy + dz * dz;
+                }
+                let mut hit = false;
+                for &dj in &d {
+                    hit |= dj <= t;
+                }
+                if hit {
+                    let base = g * GROUP + b * BLOCK;
+                    for (j, &dj) in d.iter().enumerate() {
+                        keys[m] = key(node[base + j], dj);
+                        m += (dj <= t) as usize;
+                    }
+                }
+            }
+        }
+        for s in n_grouped..n {
+            let d = dist(s);
+            keys[m] = key(node[s], d);
+            m += (d <= t) as usize;
+        }
+        if m < k {
+            all(keys);
+            m = n;
+        }
+        let cand = &mut keys[..m];
+        if m > k {
+            cand.select_nth_unstable(k - 1);
+        }
+        cand[..k].sort_unstable();
+        k
     }
 }
 
-/// Stride of the subsample that estimates the k-th distance in [`nearest_k`].
-const STRIDE: usize = 16;
-
-/// Puts the `k` smallest sort keys, ascending, in `keys[..k]` and returns `k`.
-///
-/// A threshold T is estimated from every `STRIDE`-th node (a slightly generous rank in
-/// that subsample); the nodes with distance ≤ T are collected, and if there are at least
-/// `k` of them they contain the `k` smallest keys (every other node is farther than all
-/// of them), which are then selected and sorted. Otherwise all nodes are collected. The
-/// result is exactly the first `k` of the fully sorted key sequence.
-fn nearest_k(bits: &[u32], k: usize, sub: &mut Vec<u32>, keys: &mut [u64]) -> usize {
-    let n = bits.len();
-    let key = |i: usize, b: u32| ((b as u64) << 32) | i as u64;
-    if 2 * k >= n {
-        for (i, (&b, out)) in bits.iter().zip(keys.iter_mut()).enumerate() {
-            *out = key(i, b);
-        }
-        keys.select_nth_unstable(k - 1);
-        keys[..k].sort_unstable();
-        return k;
+/// Interleaves three 10-bit coordinates (Z-order / Morton code).
+fn morton10(c: [u32; 3]) -> u32 {
+    fn spread(mut x: u32) -> u32 {
+        x &= 0x3ff;
+        x = (x | x << 16) & 0x0300_00ff;
+        x = (x | x << 8) & 0x0300_f00f;
+        x = (x | x << 4) & 0x030c_30c3;
+        x = (x | x << 2) & 0x0924_9249;
+        x
     }
-    sub.clear();
-    sub.extend(bits.iter().step_by(STRIDE));
-    let r = (k * 3 / (2 * STRIDE) + 2).min(sub.len() - 1);
-    let (_, &mut t, _) = sub.select_nth_unstable(r);
-    let mut m = 0;
-    for (i, &b) in bits.iter().enumerate() {
-        keys[m] = key(i, b);
-        m += (b <= t) as usize;
-    }
-    if m < k {
-        for (i, (&b, out)) in bits.iter().zip(keys.iter_mut()).enumerate() {
-            *out = key(i, b);
-        }
-        m = n;
-    }
-    let cand = &mut keys[..m];
-    if m > k {
-        cand.select_nth_unstable(k - 1);
-    }
-    cand[..k].sort_unstable();
-    k
+    spread(c[0]) | spread(c[1]) << 1 | spread(c[2]) << 2
 }
 
 /// Options of the neural gas detector.
@@ -591,8 +764,7 @@ mod tests {
                 .enumerate()
                 .map(|(i, q)| {
                     let d = [0, 1, 2].map(|c| q[c] as f32 - x[c]);
-                    let b = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).to_bits();
-                    ((b as u64) << 32) | i as u64
+                    key(i as u32, d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
                 })
                 .collect();
             keys.sort_unstable();

@@ -86,7 +86,11 @@ fn decimated_cloud(mesh: &Mesh, candidates: &[u32], ns: usize, prereduce: f64) -
     let proxy;
     let (work, origin, verts): (&Mesh, Option<Vec<u32>>, usize) =
         if prereduce > 0.0 && candidates.len() as f64 > prereduce * ns as f64 {
+            let t0 = std::time::Instant::now();
             let (m, o) = cluster_vertices(mesh, candidates, (prereduce * ns as f64) as usize);
+            if std::env::var("DENSIFY_T").is_ok() {
+                eprintln!("  cluster {:.1} ms", t0.elapsed().as_secs_f64() * 1e3);
+            }
             proxy = m;
             let v = o.len();
             (&proxy, Some(o), v)
@@ -100,7 +104,16 @@ fn decimated_cloud(mesh: &Mesh, candidates: &[u32], ns: usize, prereduce: f64) -
     }
     let target = (work.faces.len() as f64 * ns as f64 / verts as f64).round() as usize;
     let opts = SimplifyOptions::default().faces(target.max(4));
+    let t0 = std::time::Instant::now();
     let s = simplify(work, &[], &opts)?;
+    if std::env::var("DENSIFY_T").is_ok() {
+        eprintln!(
+            "  simplify {} -> {} faces {:.1} ms",
+            work.faces.len(),
+            target,
+            t0.elapsed().as_secs_f64() * 1e3
+        );
+    }
     let mut out: Vec<u32> = match &origin {
         Some(o) => s.vertex_origin.iter().map(|&v| o[v as usize]).collect(),
         None => s

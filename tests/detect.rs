@@ -239,3 +239,52 @@ fn tiny_and_broken_meshes_are_errors_not_panics() {
     let d = det.detect(&m).unwrap();
     assert_eq!(d.nodes.len(), 2);
 }
+
+#[test]
+fn same_output_on_one_and_two_threads() {
+    // The default sparse cloud (clustering pre-pass + decimation), the CHL queries, the
+    // candidate marking and the mapping run in parallel; none may depend on the split.
+    let mesh = spiky_field();
+    let det = NgDetector::new(options());
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| det.detect(&mesh).unwrap())
+    };
+    let (a, b) = (run(1), run(2));
+    assert!(a.params["sparse_points"].as_u64().unwrap() > 0);
+    assert_eq!(a.vertices, b.vertices);
+    assert_eq!(a.nodes, b.nodes);
+    assert_eq!(a.interest_nodes, b.interest_nodes);
+    assert_eq!(a.params, b.params);
+}
+
+#[test]
+fn prereduced_cloud_is_close_to_the_plain_decimation() {
+    // 4900 vertices, NS = 600: the default clusters to 900 vertices first. Both clouds
+    // must find every spike.
+    let mesh = spiky_field();
+    for prereduce in [0.0, 1.5] {
+        let d = NgDetector::new(NgOptions {
+            prereduce,
+            ..options()
+        })
+        .detect(&mesh)
+        .unwrap();
+        let mut hit = [false; 4];
+        for &p in &d.points {
+            if let Some(k) = near_spike(p, 0.08) {
+                hit[k] = true;
+            }
+        }
+        assert!(hit.iter().all(|&h| h), "prereduce {prereduce}: {hit:?}");
+    }
+    let bad = NgDetector::new(NgOptions {
+        prereduce: f64::NAN,
+        ..options()
+    })
+    .detect(&mesh);
+    assert!(bad.is_err());
+}

@@ -31,6 +31,9 @@ pub enum SparseCloud {
     Decimate,
 }
 
+/// Salt separating the clustering seeds from the other uses of the detection seed.
+const CLUSTER_SALT: u64 = 0x5851_f42d_4c95_7f2d;
+
 /// A uniform integer in `0..n` from a 64-bit draw (multiply-shift; portable and exact).
 #[inline]
 pub(crate) fn below(rng: &mut ChaCha8Rng, n: usize) -> usize {
@@ -62,7 +65,7 @@ pub fn sparse_cloud(
 ) -> Result<Vec<u32>> {
     match method {
         SparseCloud::RandomVertices => Ok(random_subset(candidates, ns, seed)),
-        SparseCloud::Decimate => decimated_cloud(mesh, candidates, ns, prereduce),
+        SparseCloud::Decimate => decimated_cloud(mesh, candidates, ns, prereduce, seed),
     }
 }
 
@@ -74,7 +77,13 @@ pub fn sparse_cloud(
 /// With `prereduce` = k > 0 and more than k·`ns` candidate vertices, the mesh is first
 /// reduced by [`cluster_vertices`] to about k·`ns` vertices (one O(F) pass), and the
 /// decimation runs on that proxy.
-fn decimated_cloud(mesh: &Mesh, candidates: &[u32], ns: usize, prereduce: f64) -> Result<Vec<u32>> {
+fn decimated_cloud(
+    mesh: &Mesh,
+    candidates: &[u32],
+    ns: usize,
+    prereduce: f64,
+    seed: u64,
+) -> Result<Vec<u32>> {
     if mesh.faces.is_empty() {
         return Err(Error::input(
             "sparse cloud by decimation needs faces; use the random vertex subset",
@@ -87,7 +96,7 @@ fn decimated_cloud(mesh: &Mesh, candidates: &[u32], ns: usize, prereduce: f64) -
     let (work, origin, verts): (&Mesh, Option<Vec<u32>>, usize) =
         if prereduce > 0.0 && candidates.len() as f64 > prereduce * ns as f64 {
             let t0 = std::time::Instant::now();
-            let (m, o) = cluster_vertices(mesh, candidates, (prereduce * ns as f64) as usize);
+            let (m, o) = cluster_vertices(mesh, candidates, (prereduce * ns as f64) as usize, seed);
             if std::env::var("DENSIFY_T").is_ok() {
                 eprintln!("  cluster {:.1} ms", t0.elapsed().as_secs_f64() * 1e3);
             }
@@ -129,11 +138,14 @@ fn decimated_cloud(mesh: &Mesh, candidates: &[u32], ns: usize, prereduce: f64) -
 }
 
 /// Vertex clustering with quadric representatives (after Lindstrom, "Out-of-core
-/// simplification of large polygonal models", SIGGRAPH 2000, restricted to input
-/// vertices): a position-only proxy of `mesh` with about `clusters` vertices.
+/// simplification of large polygonal models", SIGGRAPH 2000, with clusters grown over the
+/// mesh instead of a spatial grid, and representatives restricted to input vertices): a
+/// position-only proxy of `mesh` with about `clusters` vertices.
 ///
-/// 1. Cubic cells of side h = √(A/`clusters`) (A the surface area), corrected once by
-///    the occupied-cell count; vertices are grouped by cell (a sort by cell key).
+/// 1. `clusters` seed vertices (a seeded random subset of `candidates`) grow regions by
+///    a multi-source breadth-first search over the mesh edges (FIFO, seeds in draw
+///    order); a vertex left unreached (a component without a seed) seeds a new region.
+///    Only connectivity is used, so the regions do not move with rotation or scaling.
 /// 2. Every cluster sums the area-weighted plane quadrics of the faces around its
 ///    vertices; its representative is the member vertex of least quadric error (ties:
 ///    lower index), so features (tips, creases) keep a vertex on them.
@@ -141,105 +153,74 @@ fn decimated_cloud(mesh: &Mesh, candidates: &[u32], ns: usize, prereduce: f64) -
 ///    occurrence of each vertex triple kept). The proxy's vertex i is input vertex
 ///    `origin[i]`; vertices of clusters without a face are left out.
 ///
-/// O(F + V log V), the per-element passes in parallel; the result does not depend on
-/// the thread count.
-pub fn cluster_vertices(mesh: &Mesh, candidates: &[u32], clusters: usize) -> (Mesh, Vec<u32>) {
+/// O(F + V); the face passes run in parallel, the search is sequential, and the result
+/// does not depend on the thread count.
+pub fn cluster_vertices(
+    mesh: &Mesh,
+    candidates: &[u32],
+    clusters: usize,
+    seed: u64,
+) -> (Mesh, Vec<u32>) {
     use crate::geom::{cross, dvec, norm, sub};
     use crate::simplify::quadric::Quadric;
     use rayon::prelude::*;
-    // Work items of a fixed size, reduced in order: sums do not depend on the threads.
-    const CHUNK: usize = 1 << 15;
     let pos = &mesh.positions;
+    let n = pos.len();
     let corners = |f: &[u32; 3]| f.map(|v| dvec(pos[mesh.weld_id(v) as usize]));
-    // The area only sets the trial cell size (corrected below): every 8th face is enough.
-    let area2: f64 = 8.0
-        * mesh
-            .faces
-            .par_chunks(CHUNK)
-            .map(|c| {
-                c.iter()
-                    .step_by(8)
-                    .map(|f| {
-                        let [a, b, c] = corners(f);
-                        norm(cross(sub(b, a), sub(c, a)))
-                    })
-                    .sum::<f64>()
-            })
-            .collect::<Vec<f64>>()
-            .iter()
-            .sum::<f64>();
-    let (lo, hi) = candidates
-        .par_chunks(CHUNK)
-        .map(|c| {
-            let mut lo = [f64::INFINITY; 3];
-            let mut hi = [f64::NEG_INFINITY; 3];
-            for &v in c {
-                for k in 0..3 {
-                    lo[k] = lo[k].min(pos[v as usize][k] as f64);
-                    hi[k] = hi[k].max(pos[v as usize][k] as f64);
+    // Vertex adjacency (weld ids) in compressed rows; repeated neighbours are harmless.
+    let mut start = vec![0u32; n + 1];
+    for f in &mesh.faces {
+        for &v in f {
+            start[mesh.weld_id(v) as usize + 1] += 2;
+        }
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut adj = vec![0u32; start[n] as usize];
+    for f in &mesh.faces {
+        let w = f.map(|v| mesh.weld_id(v));
+        for j in 0..3 {
+            let (a, b, c) = (w[j], w[(j + 1) % 3], w[(j + 2) % 3]);
+            let at = &mut fill[a as usize];
+            adj[*at as usize] = b;
+            adj[*at as usize + 1] = c;
+            *at += 2;
+        }
+    }
+    drop(fill);
+    // Multi-source breadth-first regions.
+    let mut cluster = vec![u32::MAX; n];
+    let mut queue: std::collections::VecDeque<u32> = std::collections::VecDeque::new();
+    let mut n_clusters = 0u32;
+    let seeds = random_subset(candidates, clusters.max(1), seed ^ CLUSTER_SALT);
+    let mut grow =
+        |seeds: &mut dyn Iterator<Item = u32>, cluster: &mut Vec<u32>, n_clusters: &mut u32| {
+            for s in seeds {
+                if cluster[s as usize] == u32::MAX {
+                    cluster[s as usize] = *n_clusters;
+                    *n_clusters += 1;
+                    queue.push_back(s);
                 }
             }
-            (lo, hi)
-        })
-        .reduce(
-            || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
-            |a, b| {
-                (
-                    [0, 1, 2].map(|k| a.0[k].min(b.0[k])),
-                    [0, 1, 2].map(|k| a.1[k].max(b.1[k])),
-                )
-            },
-        );
-    let clusters = clusters.max(1) as f64;
-    let ext = [0, 1, 2].map(|k| (hi[k] - lo[k]).max(0.0));
-    let dims = |h: f64| ext.map(|e| (e / h).floor() as usize + 1);
-    let n_cells = |h: f64| dims(h).iter().map(|&d| d as f64).product::<f64>();
-    // A dense cell table: at most `MAX_CELLS` cells (the cells grow when the box is
-    // much larger than the surface would need).
-    const MAX_CELLS: f64 = (1 << 23) as f64;
-    let fit = |mut h: f64| {
-        h = h
-            .max(ext.iter().cloned().fold(0.0, f64::max) / 1e6)
-            .max(f64::MIN_POSITIVE);
-        while n_cells(h) > MAX_CELLS {
-            h *= 1.25;
+            while let Some(v) = queue.pop_front() {
+                let c = cluster[v as usize];
+                for &u in &adj[start[v as usize] as usize..start[v as usize + 1] as usize] {
+                    if cluster[u as usize] == u32::MAX {
+                        cluster[u as usize] = c;
+                        queue.push_back(u);
+                    }
+                }
+            }
+        };
+    grow(&mut seeds.into_iter(), &mut cluster, &mut n_clusters);
+    for &v in candidates {
+        if cluster[v as usize] == u32::MAX {
+            grow(&mut std::iter::once(v), &mut cluster, &mut n_clusters);
         }
-        h
-    };
-    let cells_of = |h: f64| -> Vec<u32> {
-        let d = dims(h);
-        candidates
-            .par_iter()
-            .with_min_len(CHUNK)
-            .map(|&v| {
-                let p = pos[v as usize];
-                let c = [0, 1, 2].map(|k| (((p[k] as f64 - lo[k]) / h) as usize).min(d[k] - 1));
-                ((c[2] * d[1] + c[1]) * d[0] + c[0]) as u32
-            })
-            .collect()
-    };
-    // Occupied cells at a trial size; a surface's cell count goes like 1/h².
-    let h0 = fit((area2 / 2.0 / clusters).sqrt());
-    let mut bits = vec![0u64; (n_cells(h0) as usize).div_ceil(64)];
-    for c in cells_of(h0) {
-        bits[c as usize / 64] |= 1 << (c % 64);
     }
-    let occupied: u64 = bits.iter().map(|w| w.count_ones() as u64).sum();
-    drop(bits);
-    let h = fit(h0 * (occupied as f64 / clusters).sqrt());
-    // Cluster ids in order of first appearance in `candidates`.
-    let mut table = vec![u32::MAX; n_cells(h) as usize];
-    let mut cluster = vec![u32::MAX; pos.len()];
-    let mut n_clusters = 0u32;
-    for (&v, c) in candidates.iter().zip(cells_of(h)) {
-        let id = &mut table[c as usize];
-        if *id == u32::MAX {
-            *id = n_clusters;
-            n_clusters += 1;
-        }
-        cluster[v as usize] = *id;
-    }
-    drop(table);
+    drop(adj);
     let n_clusters = n_clusters as usize;
     let ids = |f: &[u32; 3]| f.map(|v| cluster[mesh.weld_id(v) as usize]);
     // Face quadrics into the clusters of their corners (each cluster once per face):
@@ -396,6 +377,65 @@ mod tests {
         assert_eq!(s.len(), 30);
         assert_ne!(a, random_subset(&from, 30, 8));
         assert_eq!(random_subset(&from, 500, 1).len(), 100);
+    }
+
+    /// A closed, finely tessellated unit sphere (latitude–longitude grid).
+    fn sphere(rings: usize) -> Mesh {
+        let mut pos = vec![[0.0, 0.0, 1.0]];
+        for i in 1..rings {
+            let th = std::f32::consts::PI * i as f32 / rings as f32;
+            for j in 0..2 * rings {
+                let ph = std::f32::consts::PI * j as f32 / rings as f32;
+                pos.push([th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()]);
+            }
+        }
+        pos.push([0.0, 0.0, -1.0]);
+        let m = 2 * rings as u32;
+        let at = |i: u32, j: u32| 1 + (i - 1) * m + j % m;
+        let south = pos.len() as u32 - 1;
+        let mut faces = Vec::new();
+        for j in 0..m {
+            faces.push([0, at(1, j), at(1, j + 1)]);
+            faces.push([south, at(rings as u32 - 1, j + 1), at(rings as u32 - 1, j)]);
+            for i in 1..rings as u32 - 1 {
+                faces.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+                faces.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+            }
+        }
+        Mesh::from_triangles(pos, faces)
+    }
+
+    #[test]
+    fn clustering_gives_a_clean_proxy_of_input_vertices() {
+        let m = sphere(60);
+        let cand: Vec<u32> = (0..m.positions.len() as u32).collect();
+        let (proxy, origin) = cluster_vertices(&m, &cand, 500, 0);
+        // About the asked number of clusters (one correction of the cell size).
+        assert!((250..=1000).contains(&origin.len()), "{}", origin.len());
+        let mut o = origin.clone();
+        o.sort_unstable();
+        o.dedup();
+        assert_eq!(o.len(), origin.len(), "a vertex represents two clusters");
+        for (p, &v) in proxy.positions.iter().zip(&origin) {
+            assert_eq!(*p, m.positions[v as usize]);
+        }
+        let mut seen = std::collections::HashSet::new();
+        for f in &proxy.faces {
+            assert!(f.iter().all(|&v| (v as usize) < origin.len()));
+            assert!(f[0] != f[1] && f[1] != f[2] && f[0] != f[2]);
+            let mut t = *f;
+            t.sort_unstable();
+            assert!(seen.insert(t), "duplicate face {f:?}");
+        }
+        // The proxy still wraps the sphere: its area is close to 4π.
+        let area: f64 = proxy.faces.iter().map(|f| proxy.face_area(f)).sum();
+        let want = 4.0 * std::f64::consts::PI;
+        assert!((area / want - 1.0).abs() < 0.15, "area {area}");
+        // The decimated cloud of the proxy: `ns` input vertices, about.
+        let cloud = decimated_cloud(&m, &cand, 300, 1.5, 0).unwrap();
+        assert!((280..=320).contains(&cloud.len()), "{}", cloud.len());
+        assert!(cloud.windows(2).all(|w| w[0] < w[1]));
+        assert!(cloud.iter().all(|v| origin.contains(v) || cand.contains(v)));
     }
 
     #[test]

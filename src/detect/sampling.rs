@@ -95,11 +95,7 @@ fn decimated_cloud(
     let proxy;
     let (work, origin, verts): (&Mesh, Option<Vec<u32>>, usize) =
         if prereduce > 0.0 && candidates.len() as f64 > prereduce * ns as f64 {
-            let t0 = std::time::Instant::now();
             let (m, o) = cluster_vertices(mesh, candidates, (prereduce * ns as f64) as usize, seed);
-            if std::env::var("DENSIFY_T").is_ok() {
-                eprintln!("  cluster {:.1} ms", t0.elapsed().as_secs_f64() * 1e3);
-            }
             proxy = m;
             let v = o.len();
             (&proxy, Some(o), v)
@@ -113,16 +109,7 @@ fn decimated_cloud(
     }
     let target = (work.faces.len() as f64 * ns as f64 / verts as f64).round() as usize;
     let opts = SimplifyOptions::default().faces(target.max(4));
-    let t0 = std::time::Instant::now();
     let s = simplify(work, &[], &opts)?;
-    if std::env::var("DENSIFY_T").is_ok() {
-        eprintln!(
-            "  simplify {} -> {} faces {:.1} ms",
-            work.faces.len(),
-            target,
-            t0.elapsed().as_secs_f64() * 1e3
-        );
-    }
     let mut out: Vec<u32> = match &origin {
         Some(o) => s.vertex_origin.iter().map(|&v| o[v as usize]).collect(),
         None => s
@@ -147,8 +134,9 @@ fn decimated_cloud(
 ///    order); a vertex left unreached (a component without a seed) seeds a new region.
 ///    Only connectivity is used, so the regions do not move with rotation or scaling.
 /// 2. Every cluster sums the area-weighted plane quadrics of the faces around its
-///    vertices; its representative is the member vertex of least quadric error (ties:
-///    lower index), so features (tips, creases) keep a vertex on them.
+///    vertices; its representative is the member vertex of least quadric error (near
+///    ties, within 10⁻⁹ of the cluster's area², go to the lower index), so features
+///    (tips, creases) keep a vertex on them.
 /// 3. Faces whose corners fall in three different clusters become proxy faces (first
 ///    occurrence of each vertex triple kept). The proxy's vertex i is input vertex
 ///    `origin[i]`; vertices of clusters without a face are left out.
@@ -260,12 +248,20 @@ pub fn cluster_vertices(
         }
     }
     drop(partial);
-    // Representative: least error within the cluster, ties to the lower vertex index.
+    // Representative: least error within the cluster. Errors closer than a relative
+    // 1e-9 of the cluster's scale (area², the error of a displacement by its own size)
+    // count as ties and go to the lower vertex index (`candidates` is ascending), so
+    // rounding noise on flat parts cannot pick a different vertex after a rotation or
+    // scaling.
     let mut best: Vec<(f64, u32)> = vec![(f64::INFINITY, u32::MAX); n_clusters];
     for &v in candidates {
         let c = cluster[v as usize] as usize;
+        if c >= n_clusters {
+            continue;
+        }
+        let a = q[c].0[0] + q[c].0[3] + q[c].0[5];
         let e = q[c].eval(dvec(pos[v as usize]));
-        if e < best[c].0 || (e == best[c].0 && v < best[c].1) {
+        if best[c].1 == u32::MAX || e < best[c].0 - 1e-9 * a * a {
             best[c] = (e, v);
         }
     }

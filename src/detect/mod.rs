@@ -110,15 +110,11 @@ pub fn by_name(name: &str, seed: u64, random_count: usize) -> Result<Box<dyn Det
 /// The vertices a detector may report: referenced by a face (all vertices for a mesh
 /// without faces), one per weld id, as weld ids, ascending. Fails on non-finite positions.
 pub fn candidate_vertices(mesh: &Mesh) -> Result<Vec<u32>> {
-    use rayon::prelude::*;
-    use std::sync::atomic::{AtomicBool, Ordering};
     let n = mesh.positions.len();
-    // The checks run in parallel; `position_first` reports the first offender, so the
-    // error is the same on any thread count.
     if let Some(i) = mesh
         .positions
-        .par_iter()
-        .position_first(|p| !p.iter().all(|c| c.is_finite()))
+        .iter()
+        .position(|p| !p.iter().all(|c| c.is_finite()))
     {
         return Err(Error::input(format!(
             "vertex {i} has a non-finite coordinate"
@@ -130,36 +126,30 @@ pub fn candidate_vertices(mesh: &Mesh) -> Result<Vec<u32>> {
             mesh.weld.len()
         )));
     }
-    if let Some(&w) = mesh.weld.par_iter().find_first(|&&w| w as usize >= n) {
-        return Err(Error::input(format!("weld id {w} out of range")));
-    }
-    if let Some(fi) = mesh
-        .faces
-        .par_iter()
-        .position_first(|f| f.iter().any(|&v| v as usize >= n))
-    {
-        let v = mesh.faces[fi]
-            .iter()
-            .find(|&&v| v as usize >= n)
-            .unwrap_or(&0);
-        return Err(Error::input(format!(
-            "face {fi} refers to vertex {v}, but the mesh has {n} vertices"
-        )));
-    }
-    // Marking is a set union: the same flags whatever the order of the stores.
-    let used: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
+    let mut used = vec![false; n];
     if mesh.faces.is_empty() {
-        (0..n as u32)
-            .into_par_iter()
-            .for_each(|v| used[mesh.weld_id(v) as usize].store(true, Ordering::Relaxed));
-    } else {
-        mesh.faces.par_iter().with_min_len(4096).for_each(|f| {
-            for &v in f {
-                used[mesh.weld_id(v) as usize].store(true, Ordering::Relaxed);
+        for v in 0..n as u32 {
+            let w = mesh.weld_id(v) as usize;
+            if w >= n {
+                return Err(Error::input(format!("weld id {w} out of range")));
             }
-        });
+            used[w] = true;
+        }
+    } else {
+        for (fi, f) in mesh.faces.iter().enumerate() {
+            for &v in f {
+                if v as usize >= n {
+                    return Err(Error::input(format!(
+                        "face {fi} refers to vertex {v}, but the mesh has {n} vertices"
+                    )));
+                }
+                let w = mesh.weld_id(v) as usize;
+                if w >= n {
+                    return Err(Error::input(format!("weld id {w} out of range")));
+                }
+                used[w] = true;
+            }
+        }
     }
-    Ok((0..n as u32)
-        .filter(|&v| used[v as usize].load(Ordering::Relaxed))
-        .collect())
+    Ok((0..n as u32).filter(|&v| used[v as usize]).collect())
 }

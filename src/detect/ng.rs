@@ -353,9 +353,9 @@ impl Ranker {
                 }
             }
         }
-        for s in n_grouped..n {
+        for (s, &id) in node.iter().enumerate().skip(n_grouped) {
             let d = dist(s);
-            keys[m] = key(node[s], d);
+            keys[m] = key(id, d);
             m += (d <= t) as usize;
         }
         if m < k {

@@ -4,7 +4,7 @@
 
 use super::connectivity::Connectivity;
 use super::constraints::moved_normal;
-use super::heap::{Entry, Queue};
+use super::heap::{not_after, same_key, Entry, Queue};
 use super::placement::place;
 use super::quadric::Quadric;
 use super::{FreezeMode, Progress, Simplified, SimplifyOptions};
@@ -16,7 +16,31 @@ const FROZEN: u8 = 1;
 const LOCKED: u8 = 2;
 const BOUNDARY: u8 = 4;
 const REMOVED: u8 = 8;
-const PARKED: u8 = 16;
+/// The vertex has refused collapses waiting in its list.
+const REFUSED: u8 = 16;
+
+/// End of a refusal list.
+const NIL: u32 = u32::MAX;
+
+/// A refused collapse of edge `(a, b)`, waiting for a change around either end. It is
+/// linked into the lists of both ends; whichever end changes first re-queues it.
+#[derive(Debug, Clone, Copy)]
+struct Refusal {
+    a: u32,
+    b: u32,
+    next_a: u32,
+    next_b: u32,
+    done: bool,
+}
+
+/// Outcome of trying a planned collapse.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Outcome {
+    Collapsed,
+    Refused,
+    /// The edge no longer exists (its last face went with a neighbouring collapse).
+    Gone,
+}
 
 /// Smallest cosine between a face's normal and the normal of the input face in the
 /// same slot. Stops drift: a chain of small rotations standing a face on its edge.
@@ -48,6 +72,9 @@ pub struct Simplifier<'m> {
     quad: Vec<Quadric>,
     flags: Vec<u8>,
     queue: Queue,
+    /// Refused collapses and each vertex's list head ([`NIL`] when none).
+    refusals: Vec<Refusal>,
+    refused_at: Vec<u32>,
     frozen_face: Vec<bool>,
     /// Unit normal of every input face (zero when degenerate).
     normal0: Vec<[f64; 3]>,
@@ -63,12 +90,13 @@ pub struct Simplifier<'m> {
     /// Set once the queue ran dry under the strict drift rule: from then on only the
     /// plain flip test applies (see [`ANCESTOR_MIN_COS`]).
     relaxed: bool,
+    /// The last entry tried: an identical entry right after it is a duplicate.
+    last: Option<Entry>,
     // Scratch, reused across collapses.
     mark: Vec<u32>,
     stamp: u32,
     list: Vec<u32>,
     nbrs: Vec<u32>,
-    nbrs_u: Vec<u32>,
     old_w: Vec<u32>,
     killed: Vec<u32>,
 }
@@ -202,7 +230,13 @@ impl<'m> Simplifier<'m> {
         // allocations (peak memory).
         let edges = std::mem::take(&mut topo.edges);
         drop(topo);
-        let conn = Connectivity::new(faces, mesh.faces.clone(), n, &inert);
+        // Corners (render vertices) are tracked only when they differ from weld ids.
+        let corners = if mesh.weld.is_empty() {
+            Vec::new()
+        } else {
+            mesh.faces.clone()
+        };
+        let conn = Connectivity::new(faces, corners, n, &inert);
         let mut s = Simplifier {
             mesh,
             opts: opts.clone(),
@@ -213,6 +247,8 @@ impl<'m> Simplifier<'m> {
             quad,
             flags,
             queue: Queue::default(),
+            refusals: Vec::new(),
+            refused_at: vec![NIL; n],
             frozen_face,
             normal0: fnormal,
             normals: mesh.normals.clone(),
@@ -224,11 +260,11 @@ impl<'m> Simplifier<'m> {
             collapses: 0,
             stopped_by_error: false,
             relaxed: false,
+            last: None,
             mark: vec![0; n],
             stamp: 0,
             list: Vec::new(),
             nbrs: Vec::new(),
-            nbrs_u: Vec::new(),
             old_w: Vec::new(),
             killed: Vec::new(),
         };
@@ -321,51 +357,100 @@ impl<'m> Simplifier<'m> {
         self.nbrs = nbrs;
     }
 
-    /// Re-plans edge (a, b), `a < b`: re-keys, inserts or removes its queue entry.
+    /// Plans edge (a, b), `a < b`, now and queues it if a collapse is allowed.
     #[inline]
-    fn update_edge(&mut self, a: u32, b: u32) {
-        match self.plan(a, b) {
-            Some(p) => self.queue.set(Entry { cost: p.cost, a, b }),
-            None => self.queue.remove(a, b),
+    fn queue_edge(&mut self, a: u32, b: u32) {
+        if let Some(p) = self.plan(a, b) {
+            self.queue.push(Entry { cost: p.cost, a, b });
         }
     }
 
-    /// Re-plans every edge of `v` (its quadric, position or flags changed).
-    fn push_edges(&mut self, v: u32) {
-        self.collect_neighbours(v);
-        for i in 0..self.nbrs.len() {
-            let x = self.nbrs[i];
-            let (a, b) = if v < x { (v, x) } else { (x, v) };
-            self.update_edge(a, b);
-        }
+    /// Whether `a` and `b` share a live face.
+    fn adjacent(&self, a: u32, b: u32) -> bool {
+        self.conn
+            .vertex_faces(a)
+            .iter()
+            .any(|&f| self.conn.alive[f as usize] && self.conn.faces[f as usize].contains(&b))
     }
 
-    /// Queues the edges of `v` that have no entry (ones popped and refused earlier).
-    /// Edges still queued keep their entry: neither end changed, so neither did the
-    /// plan.
-    fn push_missing_edges(&mut self, v: u32) {
-        self.collect_neighbours(v);
-        for i in 0..self.nbrs.len() {
-            let x = self.nbrs[i];
-            let (a, b) = if v < x { (v, x) } else { (x, v) };
-            if !self.queue.contains(a, b) {
-                if let Some(p) = self.plan(a, b) {
-                    self.queue.set(Entry { cost: p.cost, a, b });
-                }
+    /// Remembers that the collapse of (a, b) was refused.
+    fn refuse(&mut self, a: u32, b: u32) {
+        let id = self.refusals.len() as u32;
+        self.refusals.push(Refusal {
+            a,
+            b,
+            next_a: self.refused_at[a as usize],
+            next_b: self.refused_at[b as usize],
+            done: false,
+        });
+        self.refused_at[a as usize] = id;
+        self.refused_at[b as usize] = id;
+        self.flags[a as usize] |= REFUSED;
+        self.flags[b as usize] |= REFUSED;
+    }
+
+    /// Gives the refused collapses at `v` another chance (its neighbourhood changed).
+    fn requeue_refused(&mut self, v: u32) {
+        self.flags[v as usize] &= !REFUSED;
+        let mut r = std::mem::replace(&mut self.refused_at[v as usize], NIL);
+        while r != NIL {
+            let id = r;
+            let x = self.refusals[id as usize];
+            r = if x.a == v { x.next_a } else { x.next_b };
+            if x.done {
+                continue;
+            }
+            self.refusals[id as usize].done = true;
+            let removed = (self.flags[x.a as usize] | self.flags[x.b as usize]) & REMOVED != 0;
+            if !removed && self.adjacent(x.a, x.b) {
+                self.queue_edge(x.a, x.b);
             }
         }
     }
 
-    /// Re-plans the edges from `v` to its larger neighbours only (each edge once when
-    /// called for every vertex).
-    fn push_edges_up(&mut self, v: u32) {
-        self.collect_neighbours(v);
-        for i in 0..self.nbrs.len() {
-            let x = self.nbrs[i];
-            if x > v {
-                self.update_edge(v, x);
-            }
+    /// Drops the refused collapses at `v` (they are about to be queued anyway).
+    fn forget_refused(&mut self, v: u32) {
+        self.flags[v as usize] &= !REFUSED;
+        let mut r = std::mem::replace(&mut self.refused_at[v as usize], NIL);
+        while r != NIL {
+            let x = &mut self.refusals[r as usize];
+            x.done = true;
+            r = if x.a == v { x.next_a } else { x.next_b };
         }
+    }
+
+    /// Re-plans every edge from scratch (all entries current, no refusals kept).
+    fn requeue_all(&mut self) {
+        self.last = None;
+        self.refusals.clear();
+        self.refused_at.iter_mut().for_each(|h| *h = NIL);
+        self.flags.iter_mut().for_each(|f| *f &= !REFUSED);
+        let entries: Vec<Entry> = {
+            use rayon::prelude::*;
+            let s = &*self;
+            (0..s.flags.len() as u32)
+                .into_par_iter()
+                .with_min_len(2048)
+                .map_init(Vec::new, |nbrs, v| {
+                    let mut out = Vec::new();
+                    if s.flags[v as usize] & REMOVED == 0 {
+                        s.neighbours_into(v, nbrs);
+                        for &x in nbrs.iter().filter(|&&x| x > v) {
+                            if let Some(p) = s.plan(v, x) {
+                                out.push(Entry {
+                                    cost: p.cost,
+                                    a: v,
+                                    b: x,
+                                });
+                            }
+                        }
+                    }
+                    out
+                })
+                .flatten_iter()
+                .collect()
+        };
+        self.queue = Queue::build(entries);
     }
 
     /// Collapses until at most `target` faces remain, the error bound is hit, or no
@@ -388,44 +473,57 @@ impl<'m> Simplifier<'m> {
                 // happens at the same point of the collapse sequence whatever the
                 // target, so snapshots still equal separate runs.
                 self.relaxed = true;
-                for v in 0..self.flags.len() {
-                    if self.flags[v] & REMOVED == 0 {
-                        self.flags[v] &= !PARKED;
-                    }
-                }
-                for v in 0..self.flags.len() as u32 {
-                    if self.flags[v as usize] & REMOVED == 0 {
-                        self.push_edges_up(v);
-                    }
-                }
+                self.requeue_all();
                 continue;
             };
+            // A stale key is a lower bound of the true cost: stopping here is exact.
             if self.opts.max_error.is_some_and(|m| top.cost > m) {
                 self.stopped_by_error = true;
                 break;
             }
             self.queue.pop();
-            let Some(plan) = self.plan(top.a, top.b) else {
+            let (a, b) = (top.a, top.b);
+            if (self.flags[a as usize] | self.flags[b as usize]) & REMOVED != 0
+                || self.last.is_some_and(|l| same_key(&l, &top))
+            {
+                continue;
+            }
+            let Some(plan) = self.plan(a, b) else {
                 continue;
             };
-            if self.try_collapse(plan) {
-                self.collapses += 1;
-                self.max_cost = self.max_cost.max(plan.cost);
-                since += 1;
-                if since >= PROGRESS_EVERY {
-                    since = 0;
-                    let p = Progress {
-                        faces: self.live,
-                        target,
-                        faces_in,
-                    };
-                    if !progress(&p) {
-                        return Err(Error::Cancelled);
+            // The entry is stale if its edge's cost changed since it was queued; then it
+            // is the next collapse only if it is still no dearer than the next entry.
+            let current = Entry {
+                cost: plan.cost,
+                a,
+                b,
+            };
+            if !same_key(&current, &top)
+                && self.queue.peek().is_some_and(|n| !not_after(&current, &n))
+            {
+                self.queue.push(current);
+                continue;
+            }
+            self.last = Some(current);
+            match self.try_collapse(plan) {
+                Outcome::Collapsed => {
+                    self.collapses += 1;
+                    self.max_cost = self.max_cost.max(plan.cost);
+                    since += 1;
+                    if since >= PROGRESS_EVERY {
+                        since = 0;
+                        let p = Progress {
+                            faces: self.live,
+                            target,
+                            faces_in,
+                        };
+                        if !progress(&p) {
+                            return Err(Error::Cancelled);
+                        }
                     }
                 }
-            } else {
-                self.flags[top.a as usize] |= PARKED;
-                self.flags[top.b as usize] |= PARKED;
+                Outcome::Refused => self.refuse(a, b),
+                Outcome::Gone => {}
             }
         }
         Ok(())
@@ -458,16 +556,33 @@ impl<'m> Simplifier<'m> {
                 }
             }
         }
-        for (v, &was_frozen) in was.iter().enumerate() {
-            if was_frozen && self.flags[v] & (FROZEN | REMOVED) == 0 {
-                self.push_edges(v as u32);
+        // Released vertices: their entries are stale (and their costs may now be lower:
+        // a free collapse can beat the half-edge one), so every edge of theirs gets a
+        // fresh entry; the stale ones become duplicates, skipped when they surface.
+        let freed: Vec<bool> = was
+            .iter()
+            .zip(&self.flags)
+            .map(|(&w, &f)| w && f & (FROZEN | REMOVED) == 0)
+            .collect();
+        for v in 0..freed.len() as u32 {
+            if !freed[v as usize] {
+                continue;
+            }
+            self.forget_refused(v);
+            self.collect_neighbours(v);
+            for i in 0..self.nbrs.len() {
+                let x = self.nbrs[i];
+                if !freed[x as usize] || x > v {
+                    let (a, b) = if v < x { (v, x) } else { (x, v) };
+                    self.queue_edge(a, b);
+                }
             }
         }
         Ok(())
     }
 
     /// Checks a planned collapse and performs it if it is valid.
-    fn try_collapse(&mut self, plan: Plan) -> bool {
+    fn try_collapse(&mut self, plan: Plan) -> Outcome {
         let Plan {
             mut u,
             mut w,
@@ -475,24 +590,27 @@ impl<'m> Simplifier<'m> {
             half,
             ..
         } = plan;
-        if !self.topology_ok(u, w) {
-            return false;
+        match self.topology_ok(u, w) {
+            None => return Outcome::Gone,
+            Some(false) => return Outcome::Refused,
+            Some(true) => {}
         }
         if !self.seams_ok(u, w) {
             if half || !self.seams_ok(w, u) {
-                return false;
+                return Outcome::Refused;
             }
             std::mem::swap(&mut u, &mut w);
         }
         if !self.geometry_ok(u, w, p, half) {
-            return false;
+            return Outcome::Refused;
         }
         self.apply(u, w, p);
-        true
+        Outcome::Collapsed
     }
 
-    /// Link condition, boundary pinching and minimum valence.
-    fn topology_ok(&mut self, u: u32, w: u32) -> bool {
+    /// Link condition, boundary pinching and minimum valence; `None` when the edge no
+    /// longer exists.
+    fn topology_ok(&mut self, u: u32, w: u32) -> Option<bool> {
         self.stamp = self.stamp.wrapping_add(2);
         if self.stamp < 2 {
             self.mark.iter_mut().for_each(|m| *m = 0);
@@ -516,8 +634,11 @@ impl<'m> Simplifier<'m> {
                 }
             }
         }
-        if edge_faces == 0 || edge_faces > 2 {
-            return false;
+        if edge_faces == 0 {
+            return None;
+        }
+        if edge_faces > 2 {
+            return Some(false);
         }
         let (mut common, mut extra) = (0usize, 0usize);
         for &f in self.conn.vertex_faces(w) {
@@ -539,18 +660,18 @@ impl<'m> Simplifier<'m> {
             }
         }
         if common != edge_faces {
-            return false;
+            return Some(false);
         }
         let bu = self.flags[u as usize] & BOUNDARY != 0;
         let bw = self.flags[w as usize] & BOUNDARY != 0;
         if edge_faces == 2 && bu && bw {
-            return false;
+            return Some(false);
         }
         if edge_faces == 1 && !(bu && bw) {
-            return false;
+            return Some(false);
         }
         let valence = nu - 1 + extra;
-        valence >= if bu || bw { 2 } else { 3 }
+        Some(valence >= if bu || bw { 2 } else { 3 })
     }
 
     /// Whether w's render copies map injectively onto u's (see [`super::constraints`]).
@@ -595,10 +716,21 @@ impl<'m> Simplifier<'m> {
         true
     }
 
+    /// Render-vertex triple of face `f`: the tracked corners, or the weld ids when the
+    /// mesh has no seams (then every vertex is its own only render copy).
+    #[inline]
+    fn corner_ids(&self, f: usize) -> [u32; 3] {
+        if self.mesh.weld.is_empty() {
+            self.conn.faces[f]
+        } else {
+            self.conn.corners[f]
+        }
+    }
+
     #[inline]
     fn corners_of(&self, f: usize, w: u32, u: u32) -> (u32, u32) {
         let t = self.conn.faces[f];
-        let c = self.conn.corners[f];
+        let c = self.corner_ids(f);
         let mut rw = u32::MAX;
         let mut ru = u32::MAX;
         for k in 0..3 {
@@ -686,13 +818,13 @@ impl<'m> Simplifier<'m> {
             for k in 0..3 {
                 if self.conn.faces[fi][k] == w {
                     self.conn.faces[fi][k] = u;
+                    // Without seams the corners are the weld ids themselves (see
+                    // `corner_ids`): nothing to track.
                     if seams {
                         let rw = self.conn.corners[fi][k];
                         if let Some(&(_, ru)) = pairs[..np].iter().find(|&&(a, _)| a == rw) {
                             self.conn.corners[fi][k] = ru;
                         }
-                    } else {
-                        self.conn.corners[fi][k] = u;
                     }
                 }
             }
@@ -721,30 +853,30 @@ impl<'m> Simplifier<'m> {
             self.flags[ui] |= BOUNDARY;
         }
         self.flags[wi] |= REMOVED;
-        // The edges of w are gone; those of u are re-planned. u can only lose a
-        // neighbour opposite the collapsed edge (an ear left with no face): drop
-        // that edge.
+        // u changed: its queued entries are stale from now on and get re-planned
+        // when they surface. w's entries die with w. Edges u gained from w (all of
+        // w's neighbours but the apexes of the collapsed faces, which u had already)
+        // are new and get planned now.
         for &x in &old_w {
-            let (a, b) = if w < x { (w, x) } else { (x, w) };
-            self.queue.remove(a, b);
+            if x == u
+                || self
+                    .killed
+                    .iter()
+                    .any(|&f| self.conn.faces[f as usize].contains(&x))
+            {
+                continue;
+            }
+            let (a, b) = if u < x { (u, x) } else { (x, u) };
+            self.queue_edge(a, b);
         }
         self.old_w = old_w;
-        self.push_edges(u);
-        for i in 0..self.killed.len() {
-            for x in self.conn.faces[self.killed[i] as usize] {
-                if x != u && x != w && self.nbrs.binary_search(&x).is_err() {
-                    let (a, b) = if u < x { (u, x) } else { (x, u) };
-                    self.queue.remove(a, b);
-                }
-            }
-        }
-        // Parked neighbours get another chance now that their neighbourhood changed.
-        std::mem::swap(&mut self.nbrs, &mut self.nbrs_u);
-        for i in 0..self.nbrs_u.len() {
-            let x = self.nbrs_u[i];
-            if self.flags[x as usize] & PARKED != 0 {
-                self.flags[x as usize] &= !PARKED;
-                self.push_missing_edges(x);
+        // Refused collapses around u get another chance: its neighbourhood changed.
+        self.requeue_refused(u);
+        self.collect_neighbours(u);
+        for i in 0..self.nbrs.len() {
+            let x = self.nbrs[i];
+            if self.flags[x as usize] & REFUSED != 0 {
+                self.requeue_refused(x);
             }
         }
     }
@@ -813,7 +945,7 @@ impl<'m> Simplifier<'m> {
         let mut new_id = vec![u32::MAX; nv];
         for f in 0..nf {
             if self.conn.alive[f] {
-                for r in self.conn.corners[f] {
+                for r in self.corner_ids(f) {
                     new_id[r as usize] = 0;
                 }
             }
@@ -849,7 +981,7 @@ impl<'m> Simplifier<'m> {
         let mut frozen = Vec::with_capacity(self.live);
         for f in 0..nf {
             if self.conn.alive[f] {
-                faces.push(self.conn.corners[f].map(|r| new_id[r as usize]));
+                faces.push(self.corner_ids(f).map(|r| new_id[r as usize]));
                 face_origin.push(f as u32);
                 frozen.push(self.frozen_face[f]);
             }
@@ -947,7 +1079,7 @@ impl<'m> Simplifier<'m> {
                 if !inert && !self.conn.vertex_faces(v).contains(&(f as u32)) {
                     return Err(format!("face {f} not listed at vertex {v}"));
                 }
-                if self.weld[self.conn.corners[f][t.iter().position(|&x| x == v).unwrap()] as usize]
+                if self.weld[self.corner_ids(f)[t.iter().position(|&x| x == v).unwrap()] as usize]
                     != v
                 {
                     return Err(format!("face {f}: corner of {v} is not one of its copies"));
@@ -959,7 +1091,7 @@ impl<'m> Simplifier<'m> {
                         return Err(format!("frozen face {f}: vertex {v} moved"));
                     }
                 }
-                if self.conn.corners[f] != self.mesh.faces[f] {
+                if self.corner_ids(f) != self.mesh.faces[f] {
                     return Err(format!("frozen face {f} changed its corners"));
                 }
             }

@@ -35,6 +35,16 @@ pub fn normal_and_quality(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> ([f64; 3], f
     (n, q)
 }
 
+/// Twice the area vector of a triangle and the sum of its squared edge lengths.
+#[inline]
+fn normal_and_perimeter2(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> ([f64; 3], f64) {
+    let (ab, bc, ca) = (sub(b, a), sub(c, b), sub(a, c));
+    (
+        cross(ab, sub(c, a)),
+        dot(ab, ab) + dot(bc, bc) + dot(ca, ca),
+    )
+}
+
 /// Whether moving one corner of a triangle (`before` → `after`, the other two
 /// corners fixed) keeps it oriented and not degenerate. `min_cos` is the smallest
 /// allowed cosine between the old and the new normal.
@@ -47,17 +57,30 @@ pub fn move_ok(before: [[f64; 3]; 3], after: [[f64; 3]; 3], min_cos: f64) -> boo
 /// is fine. The old triangle's quality is only computed when the new one is poor.
 #[inline]
 pub fn moved_normal(before: [[f64; 3]; 3], after: [[f64; 3]; 3], min_cos: f64) -> Option<[f64; 3]> {
-    let (n1, q1) = normal_and_quality(after[0], after[1], after[2]);
-    if q1 < MIN_QUALITY && q1 < normal_and_quality(before[0], before[1], before[2]).1 {
-        return None;
+    // Quality compared without square roots: q = 2√3·|n|/ℓ², so q < Q ⇔ 12|n|² < Q²ℓ⁴
+    // and q₁ < q₀ ⇔ |n₁|²ℓ₀⁴ < |n₀|²ℓ₁⁴ (ℓ² > 0; a zero ℓ² means q = 0).
+    let (n1, l1) = normal_and_perimeter2(after[0], after[1], after[2]);
+    let a1 = dot(n1, n1);
+    let poor = l1 == 0.0 || 12.0 * a1 < MIN_QUALITY * MIN_QUALITY * l1 * l1;
+    if poor {
+        let (n0, l0) = normal_and_perimeter2(before[0], before[1], before[2]);
+        let a0 = dot(n0, n0);
+        let worse = if l1 == 0.0 {
+            l0 > 0.0 && a0 > 0.0
+        } else {
+            l0 > 0.0 && a1 * l0 * l0 < a0 * l1 * l1
+        };
+        if worse {
+            return None;
+        }
     }
     let n0 = cross(sub(before[1], before[0]), sub(before[2], before[0]));
     let l0 = dot(n0, n0);
     if l0 == 0.0 {
-        return (q1 > 0.0).then_some(n1);
+        return (a1 > 0.0 && l1 > 0.0).then_some(n1);
     }
     let d = dot(n0, n1);
-    let l1 = dot(n1, n1);
+    let l1 = a1;
     if l1 == 0.0 {
         return None;
     }

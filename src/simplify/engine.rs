@@ -871,12 +871,13 @@ impl<'m> Simplifier<'m> {
         }
         self.old_w = old_w;
         // Refused collapses around u get another chance: its neighbourhood changed.
-        self.requeue_refused(u);
-        self.collect_neighbours(u);
-        for i in 0..self.nbrs.len() {
-            let x = self.nbrs[i];
-            if self.flags[x as usize] & REFUSED != 0 {
-                self.requeue_refused(x);
+        // (Any order will do: pushes do not change the pop order.)
+        for i in 0..self.conn.vertex_faces(u).len() {
+            let f = self.conn.vertex_faces(u)[i] as usize;
+            for x in self.conn.faces[f] {
+                if self.flags[x as usize] & REFUSED != 0 {
+                    self.requeue_refused(x);
+                }
             }
         }
     }

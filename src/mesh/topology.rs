@@ -16,6 +16,11 @@
 
 use super::Mesh;
 use crate::{Error, Result};
+use rayon::prelude::*;
+
+/// Vertices per parallel task in the per-vertex passes (results are collected in
+/// vertex order, so they do not depend on the thread count).
+const VERTEX_CHUNK: usize = 4096;
 
 /// Adjacency tables of a mesh. Vertex indices are weld ids in `0..vertex_count`.
 #[derive(Debug, Clone)]
@@ -124,15 +129,38 @@ impl Topology {
                 }
             }
         }
+        // Buckets hold a vertex's neighbours: a few entries, so sorting is linear in
+        // practice. Sort by (hi, face, side) for determinism; in parallel over ranges
+        // of vertices (disjoint slices of `bucket`).
+        {
+            let mut rest: &mut [(u32, u32, u8)] = &mut bucket;
+            let mut chunks = Vec::new();
+            let mut lo = 0;
+            while lo < n {
+                let hi = (lo + VERTEX_CHUNK).min(n);
+                let len = (b_offsets[hi] - b_offsets[lo]) as usize;
+                let (head, tail) = rest.split_at_mut(len);
+                chunks.push((lo, hi, head));
+                rest = tail;
+                lo = hi;
+            }
+            chunks.into_par_iter().for_each(|(lo, hi, chunk)| {
+                let base = b_offsets[lo] as usize;
+                for v in lo..hi {
+                    let (s, e) = (
+                        b_offsets[v] as usize - base,
+                        b_offsets[v + 1] as usize - base,
+                    );
+                    chunk[s..e].sort_unstable();
+                }
+            });
+        }
         let mut edges = Vec::new();
         let mut ef_offsets = vec![0u32];
         let mut ef_faces = Vec::new();
         let mut face_edges = vec![[u32::MAX; 3]; faces.len()];
         for lo in 0..n {
-            let s = &mut bucket[b_offsets[lo] as usize..b_offsets[lo + 1] as usize];
-            // Buckets hold a vertex's neighbours: a few entries, so sorting is linear in
-            // practice. Sort by (hi, face, side) for determinism.
-            s.sort_unstable();
+            let s = &bucket[b_offsets[lo] as usize..b_offsets[lo + 1] as usize];
             let mut i = 0;
             while i < s.len() {
                 let hi = s[i].0;
@@ -268,39 +296,44 @@ impl Topology {
             on_nm_edge[a as usize] = true;
             on_nm_edge[b as usize] = true;
         }
-        let mut parent: Vec<usize> = Vec::new();
-        let mut others: Vec<(u32, usize)> = Vec::new();
-        for v in 0..self.vertex_count() as u32 {
-            let fs = self.vertex_faces(v);
-            if fs.is_empty() {
-                continue;
-            }
-            if on_nm_edge[v as usize] {
-                self.non_manifold_vertices.push(v);
-                continue;
-            }
-            // Union faces around v that share a second vertex w (i.e. the edge v–w).
-            parent.clear();
-            parent.extend(0..fs.len());
-            others.clear();
-            for (i, &f) in fs.iter().enumerate() {
-                for &w in &self.faces[f as usize] {
-                    if w != v {
-                        others.push((w, i));
+        let t = &*self;
+        let found: Vec<u32> = (0..t.vertex_count() as u32)
+            .into_par_iter()
+            .with_min_len(VERTEX_CHUNK)
+            .map_init(
+                || (Vec::<usize>::new(), Vec::<(u32, usize)>::new()),
+                |(parent, others), v| {
+                    let fs = t.vertex_faces(v);
+                    if fs.is_empty() {
+                        return None;
                     }
-                }
-            }
-            others.sort_unstable();
-            for pair in others.windows(2) {
-                if pair[0].0 == pair[1].0 {
-                    union(&mut parent, pair[0].1, pair[1].1);
-                }
-            }
-            let root = find(&mut parent, 0);
-            if (1..fs.len()).any(|i| find(&mut parent, i) != root) {
-                self.non_manifold_vertices.push(v);
-            }
-        }
+                    if on_nm_edge[v as usize] {
+                        return Some(v);
+                    }
+                    // Union faces around v that share a second vertex w (the edge v–w).
+                    parent.clear();
+                    parent.extend(0..fs.len());
+                    others.clear();
+                    for (i, &f) in fs.iter().enumerate() {
+                        for &w in &t.faces[f as usize] {
+                            if w != v {
+                                others.push((w, i));
+                            }
+                        }
+                    }
+                    others.sort_unstable();
+                    for pair in others.windows(2) {
+                        if pair[0].0 == pair[1].0 {
+                            union(parent, pair[0].1, pair[1].1);
+                        }
+                    }
+                    let root = find(parent, 0);
+                    (1..fs.len()).any(|i| find(parent, i) != root).then_some(v)
+                },
+            )
+            .flatten_iter()
+            .collect();
+        self.non_manifold_vertices = found;
     }
 
     fn walk_boundary_loops(&mut self) {

@@ -355,3 +355,31 @@ fn uv_seam_stays_intact() {
         "the seam must not open into a hole"
     );
 }
+
+/// Topology and simplification results do not depend on the thread count (the
+/// per-vertex passes and the initial plans run in parallel, collected in order).
+#[test]
+fn same_result_on_one_and_two_threads() {
+    let mut m = sphere(5);
+    let mut rng = Rng(7);
+    for p in &mut m.positions {
+        let s = 1.0 + 0.05 * (rng.unit() as f32 - 0.5);
+        *p = p.map(|c| c * s);
+    }
+    assert!(m.positions.len() > 10_000, "needs several parallel chunks");
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let t = Topology::build(&m).unwrap();
+                let s = simplify(&m, &[], &SimplifyOptions::default().faces(900)).unwrap();
+                (t.edges.len(), t.boundary_edges.clone(), s.mesh.positions, s.mesh.faces)
+            })
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one.0, 30_720);
+    assert!(one.1.is_empty());
+    assert_eq!(one, two);
+}

@@ -375,7 +375,12 @@ fn same_result_on_one_and_two_threads() {
             .install(|| {
                 let t = Topology::build(&m).unwrap();
                 let s = simplify(&m, &[], &SimplifyOptions::default().faces(900)).unwrap();
-                (t.edges.len(), t.boundary_edges.clone(), s.mesh.positions, s.mesh.faces)
+                (
+                    t.edges.len(),
+                    t.boundary_edges.clone(),
+                    s.mesh.positions,
+                    s.mesh.faces,
+                )
             })
     };
     let (one, two) = (run(1), run(2));

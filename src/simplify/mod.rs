@@ -14,13 +14,13 @@
 //!    perpendicular to boundary edges and to seam edges (UV/normal/material
 //!    discontinuities), weighted by `boundary_weight · ℓ²`;
 //! 3. every edge becomes a candidate with its optimal placement and cost
-//!    ([`placement`]) in a lazy-deletion min-heap ([`heap`]); edges with both ends
+//!    ([`placement`]) in a lazily re-evaluated min-heap ([`heap`]); edges with both ends
 //!    frozen never are; an edge with one frozen end is a half-edge collapse onto the
 //!    frozen end (unless [`FreezeMode::Strict`]);
 //! 4. greedily pop the cheapest edge, check it ([`constraints`]: link condition,
-//!    valence, seams, flips, slivers), collapse it ([`connectivity`]), re-queue the
-//!    survivor's edges. Rejected edges are parked and re-queued when their
-//!    neighbourhood changes. Stop at the face budget, at the error bound, or when no
+//!    valence, seams, flips, slivers), collapse it ([`connectivity`]), queue the
+//!    edges the survivor gained; its other edges are re-planned when they surface.
+//!    Refused edges wait until a collapse changes the neighbourhood of either end. Stop at the face budget, at the error bound, or when no
 //!    candidate is left — then say why.
 //!
 //! The collapse order does not depend on the target, so [`Simplifier::run_to`] can be

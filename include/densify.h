@@ -675,7 +675,8 @@ typedef struct densify_simplify_options {
      */
     bool strict_freeze;
     /**
-     * Weight of boundary and seam constraint planes. Default: 1000 (QSlim).
+     * Weight of boundary and seam constraint planes, times the squared edge length.
+     * Default: 100 (QSlim uses 1000; see BENCHMARKS.md "Boundary weight").
      */
     double boundary_weight;
     /**
@@ -691,6 +692,12 @@ typedef struct densify_simplify_options {
      * Passed to `progress`. Default: NULL.
      */
     void *progress_user_data;
+    /**
+     * Weight of seam constraint planes (UV, normal or material discontinuities),
+     * times the squared edge length. Default: 1000 (QSlim). Last field: a caller whose
+     * `size` ends before it gets the default.
+     */
+    double seam_weight;
 } densify_simplify_options;
 
 /**

@@ -26,7 +26,8 @@ pub struct densify_simplify_options {
     /// Only collapse edges with both ends free (the paper's rule) instead of also
     /// collapsing free vertices onto the frozen border. Default: false.
     pub strict_freeze: bool,
-    /// Weight of boundary and seam constraint planes. Default: 1000 (QSlim).
+    /// Weight of boundary and seam constraint planes, times the squared edge length.
+    /// Default: 100 (QSlim uses 1000; see BENCHMARKS.md "Boundary weight").
     pub boundary_weight: f64,
     /// Smallest allowed cosine between a face normal before and after a collapse.
     /// Default: 0.
@@ -35,6 +36,10 @@ pub struct densify_simplify_options {
     pub progress: densify_progress_fn,
     /// Passed to `progress`. Default: NULL.
     pub progress_user_data: *mut c_void,
+    /// Weight of seam constraint planes (UV, normal or material discontinuities),
+    /// times the squared edge length. Default: 1000 (QSlim). Last field: a caller whose
+    /// `size` ends before it gets the default.
+    pub seam_weight: f64,
 }
 
 // SAFETY: repr(C), `size: usize` first; integers, doubles, a C bool, a nullable
@@ -52,6 +57,7 @@ unsafe impl Versioned for densify_simplify_options {
             min_normal_cos: d.min_normal_cos,
             progress: None,
             progress_user_data: std::ptr::null_mut(),
+            seam_weight: d.seam_weight,
         }
     }
 }
@@ -88,6 +94,12 @@ pub(crate) fn to_options(
             o.boundary_weight
         )));
     }
+    if !(o.seam_weight.is_finite() && o.seam_weight >= 0.0) {
+        return Err(Failure::arg(format!(
+            "`seam_weight` is {}; it must be >= 0",
+            o.seam_weight
+        )));
+    }
     if !(o.min_normal_cos.is_finite() && (-1.0..=1.0).contains(&o.min_normal_cos)) {
         return Err(Failure::arg(format!(
             "`min_normal_cos` is {}; it must be in [-1, 1]",
@@ -103,6 +115,7 @@ pub(crate) fn to_options(
             FreezeMode::Border
         },
         boundary_weight: o.boundary_weight,
+        seam_weight: o.seam_weight,
         min_normal_cos: o.min_normal_cos,
     })
 }

@@ -79,7 +79,11 @@ fn decimated_cloud(mesh: &Mesh, candidates: &[u32], ns: usize) -> Result<Vec<u32
         return Ok(candidates.to_vec());
     }
     let target = (mesh.faces.len() as f64 * ns as f64 / candidates.len() as f64).round() as usize;
-    let opts = SimplifyOptions::default().faces(target.max(4));
+    // The cloud's defaults were measured with QSlim's boundary weight (1000); it is
+    // pinned so the detector does not follow the simplifier's default.
+    let opts = SimplifyOptions::default()
+        .faces(target.max(4))
+        .boundary_weight(1000.0);
     let s = simplify(mesh, &[], &opts)?;
     let mut out: Vec<u32> = s
         .vertex_origin

@@ -118,6 +118,9 @@ impl<'m> Simplifier<'m> {
                 "boundary weight must be finite and non-negative",
             ));
         }
+        if !(opts.seam_weight >= 0.0 && opts.seam_weight.is_finite()) {
+            return Err(Error::input("seam weight must be finite and non-negative"));
+        }
         if !(-1.0..=1.0).contains(&opts.min_normal_cos) {
             return Err(Error::input("min_normal_cos must lie in [-1, 1]"));
         }
@@ -162,11 +165,11 @@ impl<'m> Simplifier<'m> {
             }
         }
         // Constraint planes through an edge, perpendicular to face f.
-        let constrain = |quad: &mut Vec<Quadric>, a: u32, b: u32, f: usize| {
+        let constrain = |quad: &mut Vec<Quadric>, a: u32, b: u32, f: usize, weight: f64| {
             let (pa, pb) = (pos[a as usize], pos[b as usize]);
             let e = sub(pb, pa);
             if let Some(m) = unit(cross(e, fnormal[f])) {
-                let w = opts.boundary_weight * dot(e, e);
+                let w = weight * dot(e, e);
                 let q = Quadric::from_plane(m, -dot(m, pa), w);
                 quad[a as usize].add_assign(&q);
                 quad[b as usize].add_assign(&q);
@@ -180,7 +183,7 @@ impl<'m> Simplifier<'m> {
             }
             flags[a as usize] |= BOUNDARY;
             flags[b as usize] |= BOUNDARY;
-            constrain(&mut quad, a, b, f);
+            constrain(&mut quad, a, b, f, opts.boundary_weight);
         }
         let seams = !mesh.weld.is_empty() || mesh.face_groups.is_some();
         if seams {
@@ -196,8 +199,8 @@ impl<'m> Simplifier<'m> {
                 let (f, g) = (ef[0] as usize, ef[1] as usize);
                 let group_differs = mesh.face_groups.as_ref().is_some_and(|gr| gr[f] != gr[g]);
                 if group_differs || corner(f, a) != corner(g, a) || corner(f, b) != corner(g, b) {
-                    constrain(&mut quad, a, b, f);
-                    constrain(&mut quad, a, b, g);
+                    constrain(&mut quad, a, b, f, opts.seam_weight);
+                    constrain(&mut quad, a, b, g, opts.seam_weight);
                 }
             }
         }

@@ -12,7 +12,7 @@
 //!    such faces are kept as they are);
 //! 2. area-weighted plane quadrics per vertex ([`quadric`]), plus constraint planes
 //!    perpendicular to boundary edges and to seam edges (UV/normal/material
-//!    discontinuities), weighted by `boundary_weight · ℓ²`;
+//!    discontinuities), weighted by `boundary_weight · ℓ²` and `seam_weight · ℓ²`;
 //! 3. every edge becomes a candidate with its optimal placement and cost
 //!    ([`placement`]) in a lazily re-evaluated min-heap ([`heap`]); edges with both ends
 //!    frozen never are; an edge with one frozen end is a half-edge collapse onto the
@@ -93,9 +93,15 @@ pub struct SimplifyOptions {
     pub max_error: Option<f64>,
     /// Freezing rule. Default: [`FreezeMode::Border`].
     pub freeze: FreezeMode,
-    /// Weight of boundary and seam constraint planes, multiplied by the squared edge
-    /// length. Default: 1000 (QSlim).
+    /// Weight of the constraint planes along open borders, multiplied by the squared
+    /// edge length. Default: 100, chosen by measurement (BENCHMARKS.md, "Boundary
+    /// weight": QSlim's 1000 holds open borders no better at 10 % of the faces and costs
+    /// up to 7 % mean error at 1 %).
     pub boundary_weight: f64,
+    /// Weight of the constraint planes along seams (UV, normal or material
+    /// discontinuities inside the surface), multiplied by the squared edge length: high,
+    /// so that seam vertices stay on their seam line. Default: 1000 (QSlim).
+    pub seam_weight: f64,
     /// Smallest allowed cosine between a face normal before and after a collapse.
     /// Default: 0 (any rotation below 90°).
     pub min_normal_cos: f64,
@@ -107,7 +113,8 @@ impl Default for SimplifyOptions {
             target: Target::Ratio(0.1),
             max_error: None,
             freeze: FreezeMode::Border,
-            boundary_weight: 1000.0,
+            boundary_weight: 100.0,
+            seam_weight: 1000.0,
             min_normal_cos: 0.0,
         }
     }
@@ -138,9 +145,14 @@ impl SimplifyOptions {
         };
         self
     }
-    /// Set the boundary/seam constraint weight.
+    /// Set the open-border constraint weight.
     pub fn boundary_weight(mut self, w: f64) -> Self {
         self.boundary_weight = w;
+        self
+    }
+    /// Set the seam constraint weight.
+    pub fn seam_weight(mut self, w: f64) -> Self {
+        self.seam_weight = w;
         self
     }
 

@@ -5,6 +5,7 @@
 #include "densify.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -515,6 +516,17 @@ static void test_simplify_and_metro(void) {
     o = densify_simplify_options_default();
     o.min_normal_cos = 2;
     CHECK_FAIL(densify_simplify(m, NULL, &o, &s), DENSIFY_ERROR_INVALID_ARGUMENT, "min_normal_cos");
+    o = densify_simplify_options_default();
+    CHECK(o.boundary_weight == 100 && o.seam_weight == 1000);
+    o.seam_weight = -1;
+    CHECK_FAIL(densify_simplify(m, NULL, &o, &s), DENSIFY_ERROR_INVALID_ARGUMENT, "seam_weight");
+    o = densify_simplify_options_default();
+    /* a caller built against the header without `seam_weight` (smaller size) */
+    o.size = offsetof(densify_simplify_options, seam_weight);
+    o.seam_weight = -1; /* not read */
+    CHECK(densify_simplify(m, NULL, &o, &s) == DENSIFY_OK);
+    densify_simplified_free(s);
+    s = NULL;
     o = densify_simplify_options_default();
     /* a frozen set made for another mesh */
     densify_frozen *wrong = NULL;

@@ -144,6 +144,7 @@ class SimplifyOptions(ctypes.Structure):
         ("min_normal_cos", ctypes.c_double),
         ("progress", PROGRESS_FN),
         ("progress_user_data", ctypes.c_void_p),
+        ("seam_weight", ctypes.c_double),
     ]
 
 

@@ -526,7 +526,7 @@ static void test_simplify_and_metro(void) {
     o.seam_weight = -1; /* not read */
     CHECK(densify_simplify(m, NULL, &o, &s) == DENSIFY_OK);
     densify_simplified_free(s);
-    s = NULL;
+    s = (densify_simplified *)SENTINEL;
     o = densify_simplify_options_default();
     /* a frozen set made for another mesh */
     densify_frozen *wrong = NULL;

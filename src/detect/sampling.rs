@@ -108,7 +108,11 @@ fn decimated_cloud(
         return Ok(all);
     }
     let target = (work.faces.len() as f64 * ns as f64 / verts as f64).round() as usize;
-    let opts = SimplifyOptions::default().faces(target.max(4));
+    // The cloud's defaults were measured with QSlim's boundary weight (1000); it is
+    // pinned so the detector does not follow the simplifier's default.
+    let opts = SimplifyOptions::default()
+        .faces(target.max(4))
+        .boundary_weight(1000.0);
     let s = simplify(work, &[], &opts)?;
     let mut out: Vec<u32> = match &origin {
         Some(o) => s.vertex_origin.iter().map(|&v| o[v as usize]).collect(),

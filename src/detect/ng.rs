@@ -27,8 +27,14 @@
 //! a sort of those K) and updated, so each skipped node would have moved by less than
 //! ε·δ·|x − w| in that step. δ = 0 ranks and updates all nodes (the literal rule).
 //!
-//! Everything is single-threaded and seeded (ChaCha8), so a seed gives bit-identical
-//! results on any machine thread count.
+//! Exact speed-up (ranking): the f32 node copies sit in slots re-sorted along a Z-order
+//! curve every 1024 steps, with a bounding box per 64 slots; a draw computes distances
+//! only in the groups whose box is within the rank threshold. Keys carry the node index,
+//! so the ranking, ties included, is the same as a full sort's (tested).
+//!
+//! The gas is single-threaded and seeded (ChaCha8); the other stages run their
+//! per-element passes in parallel with results that do not depend on the split, so a
+//! seed gives bit-identical results on any machine and thread count.
 
 use super::graph::{self, InterestRule, Output, Tessellation};
 use super::sampling::{self, below, SparseCloud};
@@ -413,6 +419,9 @@ pub struct NgOptions {
     /// U2 on big meshes: with more than `prereduce`·NS vertices, the mesh is first
     /// reduced to about that many by vertex clustering (one O(F) pass) and the quadric
     /// decimation runs on the result (default 1.5; 0 = always decimate the input itself).
+    /// On the benchmark (mean of seeds 0–2) FNE at r = .03 / .05 / .08 was .418 .163 .054
+    /// with 1.5 and .418 .183 .057 with 0; at 1.4M faces the cloud costs ~0.3 s instead
+    /// of tens of seconds.
     pub prereduce: f64,
     /// Initial step size ε_i (default 0.5).
     pub eps_i: f64,

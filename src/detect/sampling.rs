@@ -2,14 +2,18 @@
 //! deterministic surface samples that reveal the gas's topology.
 //!
 //! Reference: Cretu & Payeur, "3D object modeling with neural gas based selective
-//! densification of surface meshes" (the sparse cloud O, "uniform decimation"), and for
-//! the surface samples the area-proportional face sampling with carry-over of Metro
+//! densification of surface meshes" (the sparse cloud O, "uniform decimation"); for the
+//! pre-pass of big meshes, P. Lindstrom, "Out-of-core simplification of large polygonal
+//! models", SIGGRAPH 2000 (vertex clustering with quadric representatives); and for the
+//! surface samples the area-proportional face sampling with carry-over of Metro
 //! (Cignoni, Rocchini, Scopigno 1998).
 //!
 //! - [`SparseCloud::RandomVertices`] (U1): a seeded uniform random subset of NS distinct
 //!   vertices (partial Fisher–Yates over the candidate vertices).
-//! - [`SparseCloud::Decimate`] (U2): plain quadric decimation to NS vertices with endpoint
-//!   placement, so every point is an input vertex (needs the simplifier).
+//! - [`SparseCloud::Decimate`] (U2): plain quadric decimation to NS vertices; the points
+//!   are the surviving input vertices (needs the simplifier). With more than k·NS
+//!   vertices (`prereduce` = k, default 1.5) the mesh is first reduced to about k·NS
+//!   vertices by [`cluster_vertices`] in O(F + V), and the decimation runs on that proxy.
 //! - [`surface_samples`]: face f gets ⌊carry + area(f)·ρ⌋ points, ρ = count / total area,
 //!   the fractional part carried to the next face; inside a face the points follow the
 //!   R2 low-discrepancy sequence folded into the triangle. No RNG, rotation- and

@@ -216,6 +216,7 @@ pub unsafe extern "C" fn densify_lod_build(
             metro_samples: (o.metro_samples > 0).then_some(o.metro_samples),
             pixel_error: o.pixel_error,
             screen_height: o.screen_height,
+            ..LodOptions::default()
         };
         let predictor = Predictor::embedded()?;
         // SAFETY: the contract makes the callback callable with its data.

@@ -176,6 +176,7 @@ pub unsafe extern "C" fn densify_metro(
             },
             region,
             per_vertex_error: false,
+            ..MetroOptions::default()
         };
         let report = metro(a, b, &opts)?;
         // SAFETY: checked non-NULL; writable for `result->size` bytes.

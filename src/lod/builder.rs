@@ -16,18 +16,30 @@
 //!    one (a nested chain), and the frozen faces of level i are untouched since the
 //!    input;
 //! 5. Metro of each level against the original with one [`Reference`] (one BVH of the
-//!    original for all levels);
+//!    original, built while the interest points are detected) and one set of the
+//!    original's samples ([`crate::metro::ForwardSamples`]) for all levels. Each level is measured
+//!    in a rayon task as soon as it is snapshotted, while the simplifier continues to
+//!    the next level on the calling thread; Metro's results do not depend on threads,
+//!    so the numbers are those of a sequential run;
 //! 6. screen-coverage switch points from the measured error ([`screen_coverage`]).
+//!
+//! Metro samples: by default area-uniform stratified face samples only
+//! ([`MetroSampling::Uniform`], [`DEFAULT_METRO_SAMPLES`] per direction), which give
+//! mean and RMS within about 1 % of a dense run at a fraction of Metro's own cost; the
+//! maximum of any sampling is a lower bound of the true one, and this one's is lower
+//! than a dense run's (BENCHMARKS.md, "Whole `densify lod`").
 
 use super::descriptor::{self, Interest};
 use super::levels::{self, FaceRange, LevelSpec};
 use super::predictor::{FaceSource, Predictor};
 use crate::detect::{Detection, Detector, NgDetector, NgOptions};
 use crate::mesh::{vertex_rings, Topology};
-use crate::metro::{MetroOptions, MetroReport, Reference};
+use crate::metro::{FaceSampling, MetroOptions, MetroReport, Reference, Sampling};
 use crate::simplify::{Simplified, Simplifier, SimplifyOptions};
 use crate::{Error, Mesh, Result};
 use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 /// A level's frozen set may take at most this share of its face budget; larger rings
@@ -37,13 +49,53 @@ use std::time::Instant;
 /// the coarser levels inherit the damage.
 pub const MAX_FROZEN_SHARE: f64 = 0.5;
 
-/// Default Metro samples per direction and level. Metro's own default (10 × the larger
-/// face count, a million samples for a 100k-face input) costs several times the whole
-/// simplification pass; switch points and the manifest need the mean and RMS to a few
-/// percent, which 100 000 samples give (all vertices of the original are sampled in
-/// any case). The maximum is the value most affected: raise this for tight Hausdorff
-/// bounds.
-pub const DEFAULT_METRO_SAMPLES: u64 = 100_000;
+/// Default Metro samples per direction and level (with [`MetroSampling::Uniform`]).
+/// On the kitten (106k faces) and the bunny (69k faces), 50 000 stratified samples per
+/// direction put every level's mean and RMS within 1.5 % of a 3-million-sample run
+/// (most within 0.5 %), at about a quarter of the queries the earlier default (100 000
+/// samples with Metro's vertex/edge-heavy mix: 200k–400k queries per level, its mean
+/// 5–20 % above the area average) made. BENCHMARKS.md has the table.
+pub const DEFAULT_METRO_SAMPLES: u64 = 50_000;
+
+/// How [`build`] samples the surfaces for Metro.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MetroSampling {
+    /// Area-uniform stratified face samples only (vcglib's stratified Monte Carlo,
+    /// seed 0): unbiased mean and RMS at any sample count. The default.
+    #[default]
+    Uniform,
+    /// Metro's own mix: every vertex, equally spaced edge points, lattice face points.
+    Metro,
+}
+
+impl MetroSampling {
+    /// The Metro settings of this choice.
+    pub fn options(self) -> (Sampling, FaceSampling) {
+        match self {
+            MetroSampling::Uniform => (
+                Sampling {
+                    vertices: false,
+                    edges: false,
+                    faces: true,
+                },
+                FaceSampling::Stratified { seed: 0 },
+            ),
+            MetroSampling::Metro => (Sampling::default(), FaceSampling::Lattice),
+        }
+    }
+
+    /// Parses `uniform` or `metro`.
+    pub fn parse(s: &str) -> Result<MetroSampling> {
+        match s.to_ascii_lowercase().as_str() {
+            "uniform" => Ok(MetroSampling::Uniform),
+            "metro" => Ok(MetroSampling::Metro),
+            _ => Err(Error::input(format!(
+                "unknown Metro sampling {s:?} (use uniform or metro)"
+            ))),
+        }
+    }
+}
 
 /// Settings of [`build`].
 #[derive(Debug, Clone)]
@@ -62,6 +114,8 @@ pub struct LodOptions {
     /// Metro samples per direction (default [`DEFAULT_METRO_SAMPLES`]; `None` = Metro's
     /// own 10 × the larger face count).
     pub metro_samples: Option<u64>,
+    /// Where Metro's samples go (default [`MetroSampling::Uniform`]).
+    pub metro_sampling: MetroSampling,
     /// Screen-coverage rule: switch to a level when its error covers at most this
     /// many pixels (default 1)…
     pub pixel_error: f64,
@@ -78,6 +132,7 @@ impl Default for LodOptions {
             detector: NgOptions::default(),
             simplify: SimplifyOptions::default(),
             metro_samples: Some(DEFAULT_METRO_SAMPLES),
+            metro_sampling: MetroSampling::default(),
             pixel_error: 1.0,
             screen_height: 1080.0,
         }
@@ -101,11 +156,13 @@ pub struct Level {
     pub screen_coverage: f64,
     /// Seconds spent simplifying to this level (from the previous one).
     pub simplify_seconds: f64,
-    /// Seconds spent measuring this level.
+    /// Seconds spent measuring this level (in the background, overlapping the
+    /// simplification of the next levels).
     pub metro_seconds: f64,
 }
 
-/// Seconds per stage.
+/// Seconds per stage. Metro runs alongside the simplification (and the original's
+/// Metro index alongside detection), so the stages add up to more than `total`.
 #[derive(Debug, Clone, Copy, Default, Serialize)]
 pub struct Timings {
     /// Interest-point detection.
@@ -114,8 +171,11 @@ pub struct Timings {
     pub predict: f64,
     /// Simplification, all levels.
     pub simplify: f64,
-    /// Metro, all levels.
+    /// Metro, all levels (sum of the levels' measuring times).
     pub metro: f64,
+    /// Time spent waiting for Metro after the last level was simplified (the part of
+    /// Metro not hidden behind the simplification).
+    pub metro_wait: f64,
     /// Everything.
     pub total: f64,
 }
@@ -147,7 +207,8 @@ pub enum Stage {
         /// Fraction of the collapses of the whole pass done.
         done: f64,
     },
-    /// Measuring level `level`.
+    /// Level `level` was snapshotted and its measurement started (it runs in the
+    /// background while the next levels are simplified).
     Measure {
         /// Level being measured.
         level: usize,
@@ -173,15 +234,39 @@ pub fn build(
         // Fail on a bad request before the expensive steps.
         levels::specs(f, opts.rings.as_deref(), input_faces)?;
     }
-    let topo = Topology::build(mesh)?;
-
-    // 1. Detection.
+    // 1. Detection; meanwhile the topology, the original's Metro index and its
+    // samples are built on the other core.
     if !progress(Stage::Detect) {
         return Err(Error::Cancelled);
     }
-    let td = Instant::now();
-    let detection = NgDetector::new(opts.detector.clone()).detect(mesh)?;
-    let detect_seconds = td.elapsed().as_secs_f64();
+    let (metro_sampling, face_sampling) = opts.metro_sampling.options();
+    let metro_opts = MetroOptions {
+        samples: opts.metro_samples,
+        sampling: metro_sampling,
+        face_sampling,
+        ..MetroOptions::default()
+    };
+    let ((detection, detect_seconds), (topo, reference)) = rayon::join(
+        || {
+            let td = Instant::now();
+            let d = NgDetector::new(opts.detector.clone()).detect(mesh);
+            (d, td.elapsed().as_secs_f64())
+        },
+        || {
+            let topo = Topology::build(mesh);
+            let reference = topo.as_ref().ok().map(|_| {
+                Reference::new(mesh).map(|r| {
+                    let target = r.target_samples(mesh, &metro_opts);
+                    let samples = r.forward_samples(target, metro_sampling, face_sampling);
+                    (r, samples)
+                })
+            });
+            (topo, reference)
+        },
+    );
+    let topo = topo?;
+    let detection = detection?;
+    let (reference, forward_samples) = reference.expect("built with the topology")?;
 
     // 2. Ring depths once (R_0..R_{max−1}).
     let max_ring = 4usize.max(opts.rings.iter().flatten().copied().max().unwrap_or(0));
@@ -238,42 +323,77 @@ pub fn build(
         .collect();
     let mut simp = Simplifier::new(mesh, &frozen0, &opts.simplify)?;
     let total_collapse = (input_faces - specs.last().unwrap().faces.min(input_faces)).max(1) as f64;
-    let reference = Reference::new(mesh)?;
-    let metro_opts = MetroOptions {
-        samples: opts.metro_samples,
-        ..MetroOptions::default()
+    // Per level: the Metro result and its seconds, filled in by the background task.
+    type Measured = Mutex<Option<(Result<MetroReport>, f64)>>;
+    let measured: Vec<Measured> = specs.iter().map(|_| Mutex::new(None)).collect();
+    let stop = AtomicBool::new(false);
+    let measure = |i: usize, level: &Simplified| {
+        if stop.load(Ordering::Relaxed) {
+            return;
+        }
+        let tm = Instant::now();
+        let e = reference.compare_using(&level.mesh, &forward_samples, &metro_opts);
+        *measured[i].lock().unwrap_or_else(|p| p.into_inner()) =
+            Some((e, tm.elapsed().as_secs_f64()));
+    };
+    let chain = rayon::in_place_scope(|scope| {
+        let mut chain: Vec<(Arc<Simplified>, f64)> = Vec::with_capacity(specs.len());
+        let mut run = || -> Result<()> {
+            for (i, spec) in specs.iter().enumerate() {
+                let ts = Instant::now();
+                let mut cancelled = false;
+                simp.run_to(spec.faces, &mut |p| {
+                    let done = (input_faces - p.faces.min(input_faces)) as f64 / total_collapse;
+                    cancelled = !progress(Stage::Simplify { level: i, done });
+                    !cancelled
+                })?;
+                let result = Arc::new(simp.snapshot());
+                let simplify_seconds = ts.elapsed().as_secs_f64();
+                if let Some(next) = specs.get(i + 1) {
+                    let release: Vec<u32> = (0..input_faces as u32)
+                        .filter(|&f| {
+                            let r = face_ring[f as usize];
+                            r < spec.ring as u32 && r >= next.ring as u32
+                        })
+                        .collect();
+                    simp.unfreeze(&release)?;
+                }
+                if !progress(Stage::Measure { level: i }) {
+                    return Err(Error::Cancelled);
+                }
+                let level = Arc::clone(&result);
+                let measure = &measure;
+                scope.spawn(move |_| measure(i, &level));
+                chain.push((result, simplify_seconds));
+            }
+            Ok(())
+        };
+        let outcome = run();
+        if outcome.is_err() {
+            // Measurements not started yet are skipped; the scope waits for the rest.
+            stop.store(true, Ordering::Relaxed);
+        }
+        let tw = Instant::now();
+        (outcome.map(|()| chain), tw)
+    });
+    let (chain, metro_wait) = match chain {
+        (Ok(chain), tw) => (chain, tw.elapsed().as_secs_f64()),
+        (Err(e), _) => return Err(e),
     };
     let mut built: Vec<Level> = Vec::with_capacity(specs.len());
     let (mut simplify_total, mut metro_total) = (0.0, 0.0);
-    for (i, spec) in specs.iter().enumerate() {
-        let ts = Instant::now();
-        let mut cancelled = false;
-        simp.run_to(spec.faces, &mut |p| {
-            let done = (input_faces - p.faces.min(input_faces)) as f64 / total_collapse;
-            cancelled = !progress(Stage::Simplify { level: i, done });
-            !cancelled
-        })?;
-        let result = simp.snapshot();
-        let simplify_seconds = ts.elapsed().as_secs_f64();
-        if let Some(next) = specs.get(i + 1) {
-            let release: Vec<u32> = (0..input_faces as u32)
-                .filter(|&f| {
-                    let r = face_ring[f as usize];
-                    r < spec.ring as u32 && r >= next.ring as u32
-                })
-                .collect();
-            simp.unfreeze(&release)?;
-        }
-        if !progress(Stage::Measure { level: i }) {
-            return Err(Error::Cancelled);
-        }
-        let tm = Instant::now();
-        let error = reference.compare(&result.mesh, &metro_opts)?;
-        let metro_seconds = tm.elapsed().as_secs_f64();
+    for (i, ((result, simplify_seconds), slot)) in chain.into_iter().zip(measured).enumerate() {
+        let (error, metro_seconds) = slot
+            .into_inner()
+            .unwrap_or_else(|p| p.into_inner())
+            .expect("every level was measured");
+        let error = error?;
+        let result = Arc::try_unwrap(result).expect("measurements are done");
         simplify_total += simplify_seconds;
         metro_total += metro_seconds;
+        let spec = specs[i];
         built.push(Level {
-            spec: *spec,
+            spec,
             ring_requested: requested[i],
             frozen_faces: frozen_count(spec.ring),
             result,
@@ -302,6 +422,7 @@ pub fn build(
             predict: predict_seconds,
             simplify: simplify_total,
             metro: metro_total,
+            metro_wait,
             total: t0.elapsed().as_secs_f64(),
         },
     })

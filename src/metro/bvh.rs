@@ -281,10 +281,13 @@ fn half_area(lo: V3, hi: V3) -> f64 {
 const EMPTY_LO: V3 = [f64::INFINITY; 3];
 const EMPTY_HI: V3 = [f64::NEG_INFINITY; 3];
 
+/// Grows the box (lo, hi) by (blo, bhi). Plain comparisons (the coordinates are
+/// finite; an empty box is ±∞) compile to branch-free min/max, unlike `f64::min`.
+#[inline]
 fn grow(lo: &mut V3, hi: &mut V3, blo: V3, bhi: V3) {
     for k in 0..3 {
-        lo[k] = lo[k].min(blo[k]);
-        hi[k] = hi[k].max(bhi[k]);
+        lo[k] = if blo[k] < lo[k] { blo[k] } else { lo[k] };
+        hi[k] = if bhi[k] > hi[k] { bhi[k] } else { hi[k] };
     }
 }
 
@@ -460,20 +463,33 @@ fn range_bounds(prims: &[Prim]) -> (V3, V3, V3, V3) {
 fn sah_split(idx: &mut [Prim], clo: V3, chi: V3, lo: V3, hi: V3) -> Option<usize> {
     let n = idx.len();
     let mut best: Option<(f64, usize, usize)> = None; // (cost, axis, bins left of split)
+                                                      // Bin along all three axes in one pass over the primitives.
+    let usable: [bool; 3] = std::array::from_fn(|k| {
+        let e = chi[k] - clo[k];
+        e > 0.0 && !e.is_nan()
+    });
+    let scales: [f64; 3] = std::array::from_fn(|k| {
+        if usable[k] {
+            BINS as f64 / (chi[k] - clo[k])
+        } else {
+            0.0
+        }
+    });
+    let mut cnts = [[0usize; BINS]; 3];
+    let mut blos = [[EMPTY_LO; BINS]; 3];
+    let mut bhis = [[EMPTY_HI; BINS]; 3];
+    for p in idx.iter() {
+        for axis in 0..3 {
+            let b = bin_of(p.c[axis], clo[axis], scales[axis]);
+            cnts[axis][b] += 1;
+            grow(&mut blos[axis][b], &mut bhis[axis][b], p.lo, p.hi);
+        }
+    }
     for axis in 0..3 {
-        let extent = chi[axis] - clo[axis];
-        if extent <= 0.0 || extent.is_nan() {
+        if !usable[axis] {
             continue;
         }
-        let scale = BINS as f64 / extent;
-        let mut cnt = [0usize; BINS];
-        let mut blo = [EMPTY_LO; BINS];
-        let mut bhi = [EMPTY_HI; BINS];
-        for p in idx.iter() {
-            let b = bin_of(p.c[axis], clo[axis], scale);
-            cnt[b] += 1;
-            grow(&mut blo[b], &mut bhi[b], p.lo, p.hi);
-        }
+        let (cnt, blo, bhi) = (&cnts[axis], &blos[axis], &bhis[axis]);
         // Sweep from the right to get the right-side areas, then from the left.
         let mut right_area = [0.0; BINS];
         let mut right_cnt = [0usize; BINS];

@@ -29,6 +29,18 @@
 //! # Reusing the reference
 //! Comparing many approximations against one original (an LOD chain) should build the
 //! original's index once: [`Reference::new`] then [`Reference::compare`] per level.
+//! Its own samples (the forward direction) are the same for every level too:
+//! [`Reference::forward_samples`] draws them once and [`Reference::compare_using`]
+//! reuses them, with results bit-identical to [`Reference::compare`].
+//!
+//! # Stratified face samples
+//! [`MetroOptions::face_sampling`] = [`FaceSampling::Stratified`] places the face
+//! samples as vcglib's stratified Monte Carlo instead of Metro's lattices
+//! (`sampling.rs`). With vertex and edge samples off this is an area-uniform, unbiased
+//! sample of the surface, which estimates mean and RMS to about 1 % with tens of
+//! thousands of samples; Metro's default mix (every vertex, then edges, then lattice
+//! nodes) over-weights vertices and edges and needs about 10 × the face count to
+//! approach the area averages.
 
 mod bvh;
 mod region;
@@ -37,7 +49,7 @@ mod stats;
 
 pub use bvh::{closest_point_on_triangle, Feature};
 pub use region::Region;
-pub use sampling::{SampleCounts, Sampling};
+pub use sampling::{FaceSampling, SampleCounts, Sampling};
 pub use stats::Distances;
 
 use crate::mesh::validate;
@@ -58,6 +70,9 @@ pub struct MetroOptions {
     pub samples: Option<u64>,
     /// Which kinds of samples to take. Default: all three.
     pub sampling: Sampling,
+    /// How face samples are placed. Default: Metro's lattices.
+    #[serde(default)]
+    pub face_sampling: FaceSampling,
     /// Also report the errors of the samples within a region. Default: none.
     pub region: Option<Region>,
     /// Also report the distance of every vertex of B to A (for heat maps). Default:
@@ -140,8 +155,18 @@ pub fn metro(a: &Mesh, b: &Mesh, options: &MetroOptions) -> Result<MetroReport> 
 /// The sample points Metro takes on `mesh` for a target of `samples` (vertex samples
 /// first, then edge, then face samples).
 pub fn sample_points(mesh: &Mesh, samples: u64, sampling: Sampling) -> Result<Vec<[f64; 3]>> {
+    sample_points_with(mesh, samples, sampling, FaceSampling::Lattice)
+}
+
+/// [`sample_points`] with the face samples placed by `face_sampling`.
+pub fn sample_points_with(
+    mesh: &Mesh,
+    samples: u64,
+    sampling: Sampling,
+    face_sampling: FaceSampling,
+) -> Result<Vec<[f64; 3]>> {
     let prepared = Prepared::new(mesh, "mesh")?;
-    let plan = Plan::new(&prepared.surface, samples, sampling);
+    let plan = Plan::new(&prepared.surface, samples, sampling, face_sampling);
     Ok(plan.points(&prepared.surface))
 }
 
@@ -149,6 +174,64 @@ pub fn sample_points(mesh: &Mesh, samples: u64, sampling: Sampling) -> Result<Ve
 #[derive(Debug, Clone)]
 pub struct Reference {
     inner: Prepared,
+}
+
+/// The reference's own samples for one target and sampling, drawn once by
+/// [`Reference::forward_samples`] and reused by [`Reference::compare_using`].
+#[derive(Debug, Clone)]
+pub struct ForwardSamples {
+    target: u64,
+    sampling: Sampling,
+    face_sampling: FaceSampling,
+    counts: SampleCounts,
+    points: Vec<V3>,
+    /// Index into `points` where each chunk of the plan starts (plus the end), so
+    /// the evaluation partitions exactly as a fresh plan does.
+    chunk_starts: Vec<usize>,
+}
+
+impl ForwardSamples {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// The sample target they were drawn for.
+    pub fn target(&self) -> u64 {
+        self.target
+    }
+}
+
+/// Where the samples of one direction come from.
+#[derive(Clone, Copy)]
+enum Samples<'a> {
+    /// Generated chunk by chunk from a plan.
+    Plan(&'a Plan, &'a Surface),
+    /// Drawn before.
+    Drawn(&'a ForwardSamples),
+}
+
+impl Samples<'_> {
+    fn chunk_count(&self) -> usize {
+        match self {
+            Samples::Plan(p, _) => p.chunk_count(),
+            Samples::Drawn(d) => d.chunk_starts.len() - 1,
+        }
+    }
+
+    fn for_each_in_chunk(&self, c: usize, mut emit: impl FnMut(V3)) {
+        match self {
+            Samples::Plan(p, s) => p.for_each_in_chunk(s, c, emit),
+            Samples::Drawn(d) => d.points[d.chunk_starts[c]..d.chunk_starts[c + 1]]
+                .iter()
+                .for_each(|&p| emit(p)),
+        }
+    }
 }
 
 /// A validated surface with its BVH.
@@ -165,7 +248,7 @@ impl Prepared {
         if mesh.faces.is_empty() {
             return Err(Error::input(format!("{role} has no faces")));
         }
-        if let Some(f) = validate(mesh).first_fatal() {
+        if let Some(f) = validate::first_fatal(mesh) {
             return Err(Error::input(format!("{role}: {f}")));
         }
         let surface = Surface::new(mesh);
@@ -219,8 +302,78 @@ impl Reference {
             .map_or(f64::INFINITY, |h| h.dist2.sqrt())
     }
 
+    /// Draws this reference's samples for comparisons with `target` samples per
+    /// direction (the forward direction of every [`Reference::compare_using`]).
+    pub fn forward_samples(
+        &self,
+        target: u64,
+        sampling: Sampling,
+        face_sampling: FaceSampling,
+    ) -> ForwardSamples {
+        let s = &self.inner.surface;
+        let plan = Plan::new(s, target, sampling, face_sampling);
+        let mut points = Vec::with_capacity(plan.counts.total() as usize);
+        let mut chunk_starts = Vec::with_capacity(plan.chunk_count() + 1);
+        for c in 0..plan.chunk_count() {
+            chunk_starts.push(points.len());
+            plan.for_each_in_chunk(s, c, |p| points.push(p));
+        }
+        chunk_starts.push(points.len());
+        ForwardSamples {
+            target,
+            sampling,
+            face_sampling,
+            counts: plan.counts,
+            points,
+            chunk_starts,
+        }
+    }
+
+    /// The sample target a comparison of `b` with `options` uses per direction.
+    pub fn target_samples(&self, b: &Mesh, options: &MetroOptions) -> u64 {
+        options
+            .samples
+            .unwrap_or(10 * self.inner.face_count.max(b.faces.len()) as u64)
+    }
+
+    /// [`Reference::compare`] with the forward samples drawn before by
+    /// [`Reference::forward_samples`] (same result, without drawing them again).
+    /// Errors, besides those of `compare`: the samples were drawn for another target
+    /// or sampling than `options` asks for.
+    pub fn compare_using(
+        &self,
+        b: &Mesh,
+        samples: &ForwardSamples,
+        options: &MetroOptions,
+    ) -> Result<MetroReport> {
+        let target = self.target_samples(b, options);
+        if samples.target != target
+            || samples.sampling != options.sampling
+            || samples.face_sampling != options.face_sampling
+        {
+            return Err(Error::input(format!(
+                "forward samples were drawn for {} samples ({:?}, {:?}), the comparison asks for {target} ({:?}, {:?})",
+                samples.target,
+                samples.sampling,
+                samples.face_sampling,
+                options.sampling,
+                options.face_sampling
+            )));
+        }
+        self.compare_impl(b, options, Some(samples))
+    }
+
     /// Compares `b` against this reference (forward = reference → B).
     pub fn compare(&self, b: &Mesh, options: &MetroOptions) -> Result<MetroReport> {
+        self.compare_impl(b, options, None)
+    }
+
+    fn compare_impl(
+        &self,
+        b: &Mesh,
+        options: &MetroOptions,
+        drawn: Option<&ForwardSamples>,
+    ) -> Result<MetroReport> {
         let a = &self.inner;
         let b_mesh = b;
         let t0 = std::time::Instant::now();
@@ -234,17 +387,31 @@ impl Reference {
             .samples
             .unwrap_or(10 * a.face_count.max(b.face_count) as u64);
 
-        let fplan = Plan::new(&a.surface, target, options.sampling);
-        let bplan = Plan::new(&b.surface, target, options.sampling);
+        let fplan = match drawn {
+            Some(_) => None,
+            None => Some(Plan::new(
+                &a.surface,
+                target,
+                options.sampling,
+                options.face_sampling,
+            )),
+        };
+        let (fsamples, fcounts) = match (&fplan, drawn) {
+            (Some(p), _) => (Samples::Plan(p, &a.surface), p.counts),
+            (None, Some(d)) => (Samples::Drawn(d), d.counts),
+            (None, None) => unreachable!("a plan is made when no samples are given"),
+        };
+        let bplan = Plan::new(&b.surface, target, options.sampling, options.face_sampling);
         log::debug!("metro: sampling planned in {:.3?}", t0.elapsed());
-        if fplan.counts.total() == 0 || bplan.counts.total() == 0 {
+        if fcounts.total() == 0 || bplan.counts.total() == 0 {
             return Err(Error::input(
                 "no samples: enable vertex sampling or raise the sample target",
             ));
         }
-        let (fwd, fwd_region) = evaluate(&fplan, &a.surface, &b.bvh, region.as_ref());
+        let (fwd, fwd_region) = evaluate(fsamples, &b.bvh, region.as_ref());
         log::debug!("metro: forward done in {:.3?}", t0.elapsed());
-        let (bwd, bwd_region) = evaluate(&bplan, &b.surface, &a.bvh, region.as_ref());
+        let (bwd, bwd_region) =
+            evaluate(Samples::Plan(&bplan, &b.surface), &a.bvh, region.as_ref());
         log::debug!("metro: backward done in {:.3?}", t0.elapsed());
         let forward = fwd.finish().expect("samples were drawn");
         let backward = bwd.finish().expect("samples were drawn");
@@ -287,7 +454,7 @@ impl Reference {
                 hausdorff: hausdorff / diag,
             },
             sample_counts: Directions {
-                forward: fplan.counts,
+                forward: fcounts,
                 backward: bplan.counts,
             },
             target_samples: target,
@@ -312,19 +479,18 @@ fn metro_diagonal(a: (V3, V3), b: (V3, V3)) -> f64 {
 
 /// Distances of all samples of `plan` to `target`: overall and inside `region`.
 fn evaluate(
-    plan: &Plan,
-    surface: &Surface,
+    samples: Samples<'_>,
     target: &Bvh,
     region: Option<&RegionIndex>,
 ) -> (Accumulator, Accumulator) {
-    let parts: Vec<(Accumulator, Accumulator)> = (0..plan.chunk_count())
+    let parts: Vec<(Accumulator, Accumulator)> = (0..samples.chunk_count())
         .into_par_iter()
         .map(|c| {
             let mut scratch = Scratch::default();
             let mut hint = None;
             let mut all = Accumulator::default();
             let mut inside = Accumulator::default();
-            plan.for_each_in_chunk(surface, c, |p| {
+            samples.for_each_in_chunk(c, |p| {
                 let d = match target.closest(p, hint, &mut scratch) {
                     Some(hit) => {
                         hint = Some(hit.slot);

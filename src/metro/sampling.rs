@@ -20,7 +20,22 @@
 //!    i.e. `(k − 3)(k − 2)/2` points; `carry` is reduced by the points placed.
 //!
 //! Metro's per-length edge density is `√ρ` only when face sampling is on (`ρ`
-//! otherwise); this is kept. The samples are not stored: a [`Plan`] records per element
+//! otherwise); this is kept.
+//!
+//! **Stratified face samples** ([`FaceSampling::Stratified`]) replace step 3's lattices
+//! with vcglib's `SurfaceSampling::StratifiedMontecarlo`
+//! (`vcg/complex/algorithms/point_sampling.h`): each face, in order, gets
+//! `n = ⌊carry + area·ρ⌋` points (`carry` keeps the rest), each a uniformly random
+//! point of the face drawn with the parallelogram-folding trick (two uniform numbers
+//! u, v; if u + v > 1 both are reflected, 1 − u and 1 − v; the point is
+//! `v0 + u·(v1 − v0) + v·(v2 − v0)`). The random numbers of face `f` come from a
+//! SplitMix64 stream seeded by the seed and `f` alone, so the samples do not depend on
+//! chunking or threads. The faces that received samples are then visited in Morton
+//! (Z-curve) order of their centroids, so consecutive samples are close in space and
+//! each closest-point query starts from a good hint (files often store faces in no
+//! spatial order); this changes the order of the samples, not the samples. Unlike the lattice (interior nodes only, a face centroid for a
+//! one-sample face) this sample set is unbiased for the area averages (mean, RMS) at
+//! any density. The samples are not stored: a [`Plan`] records per element
 //! how many samples it gets, and the points are generated again chunk by chunk. Chunks
 //! are a fixed partition of the element sequence (about [`CHUNK_SAMPLES`] samples
 //! each), independent of the number of threads.
@@ -51,6 +66,21 @@ impl Default for Sampling {
             faces: true,
         }
     }
+}
+
+/// How face samples are placed (the third sampling stage).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FaceSampling {
+    /// Metro's similar-triangle lattices (the default, as Metro).
+    #[default]
+    Lattice,
+    /// vcglib's stratified Monte Carlo: per-face counts by area, uniformly random
+    /// points within each face from a seeded stream (module docs).
+    Stratified {
+        /// Seed of the per-face random streams.
+        seed: u64,
+    },
 }
 
 /// How many samples of each kind were taken.
@@ -124,6 +154,8 @@ enum Item {
     Edge(u32, u32, u32),
     /// The interior lattice nodes of face `f` with `k` points per side.
     Face(u32, u32),
+    /// `n` uniformly random points of face `f` (stratified Monte Carlo).
+    Random(u32, u32),
 }
 
 impl Item {
@@ -132,6 +164,7 @@ impl Item {
             Item::Vertex(_) => 1,
             Item::Edge(_, _, n) => n as u64,
             Item::Face(_, k) => lattice_count(k),
+            Item::Random(_, n) => n as u64,
         }
     }
 }
@@ -158,10 +191,17 @@ pub(crate) struct Plan {
     /// Item index where each chunk starts (plus the end).
     chunk_starts: Vec<usize>,
     pub(crate) counts: SampleCounts,
+    /// Seed of the stratified face samples (unused for lattices).
+    seed: u64,
 }
 
 impl Plan {
-    pub(crate) fn new(s: &Surface, target: u64, sampling: Sampling) -> Plan {
+    pub(crate) fn new(
+        s: &Surface,
+        target: u64,
+        sampling: Sampling,
+        face_sampling: FaceSampling,
+    ) -> Plan {
         let mut items = Vec::new();
         let mut counts = SampleCounts::default();
         if sampling.vertices {
@@ -213,10 +253,18 @@ impl Plan {
             if sampling.faces && target > 0 {
                 let per_area = target as f64 / s.area;
                 let mut carry = 0.0f64;
+                let stratified = matches!(face_sampling, FaceSampling::Stratified { .. });
                 for f in 0..s.faces.len() {
                     carry += s.face_area(f) * per_area;
                     let n = carry as u64;
-                    if n > 0 {
+                    if stratified {
+                        carry -= n as f64;
+                        if n > 0 {
+                            let n = n.min(u32::MAX as u64);
+                            items.push(Item::Random(f as u32, n as u32));
+                            counts.face += n;
+                        }
+                    } else if n > 0 {
                         let k = lattice_side(n);
                         let m = lattice_count(k);
                         carry -= m as f64;
@@ -227,6 +275,13 @@ impl Plan {
                     }
                 }
             }
+        }
+        if matches!(face_sampling, FaceSampling::Stratified { .. }) {
+            let first = items
+                .iter()
+                .position(|it| matches!(it, Item::Random(..)))
+                .unwrap_or(items.len());
+            morton_order(s, &mut items[first..]);
         }
         let mut chunk_starts = vec![0];
         let mut in_chunk = 0u64;
@@ -240,10 +295,15 @@ impl Plan {
         if *chunk_starts.last().expect("starts with 0") != items.len() {
             chunk_starts.push(items.len());
         }
+        let seed = match face_sampling {
+            FaceSampling::Stratified { seed } => seed,
+            FaceSampling::Lattice => 0,
+        };
         Plan {
             items,
             chunk_starts,
             counts,
+            seed,
         }
     }
 
@@ -284,6 +344,23 @@ impl Plan {
                         }
                     }
                 }
+                Item::Random(f, n) => {
+                    let [v0, v1, v2] = s.corners(f as usize);
+                    let (e1, e2) = (sub(v1, v0), sub(v2, v0));
+                    let mut rng = FaceStream::new(self.seed, f);
+                    for _ in 0..n {
+                        let (mut u, mut v) = (rng.next_f64(), rng.next_f64());
+                        if u + v > 1.0 {
+                            u = 1.0 - u;
+                            v = 1.0 - v;
+                        }
+                        emit([
+                            v0[0] + (e1[0] * u + e2[0] * v),
+                            v0[1] + (e1[1] * u + e2[1] * v),
+                            v0[2] + (e1[2] * u + e2[2] * v),
+                        ]);
+                    }
+                }
             }
         }
     }
@@ -295,6 +372,82 @@ impl Plan {
             self.for_each_in_chunk(s, c, |p| out.push(p));
         }
         out
+    }
+}
+
+/// Sorts face items by the Morton code of their face's centroid (ties by face
+/// index), within the bounding box of the centroids.
+fn morton_order(s: &Surface, items: &mut [Item]) {
+    let face = |it: &Item| match *it {
+        Item::Face(f, _) | Item::Random(f, _) => f,
+        Item::Vertex(_) | Item::Edge(..) => unreachable!("only face items are ordered"),
+    };
+    let centroid = |f: u32| {
+        let [a, b, c] = s.corners(f as usize);
+        [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0)
+    };
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for it in items.iter() {
+        let c = centroid(face(it));
+        for k in 0..3 {
+            lo[k] = lo[k].min(c[k]);
+            hi[k] = hi[k].max(c[k]);
+        }
+    }
+    let scale: [f64; 3] = std::array::from_fn(|k| {
+        if hi[k] > lo[k] {
+            1048575.0 / (hi[k] - lo[k])
+        } else {
+            0.0
+        }
+    });
+    let mut keyed: Vec<(u64, Item)> = items
+        .iter()
+        .map(|it| {
+            let c = centroid(face(it));
+            let q = [0, 1, 2].map(|k| ((c[k] - lo[k]) * scale[k]).clamp(0.0, 1048575.0) as u64);
+            (spread(q[0]) | spread(q[1]) << 1 | spread(q[2]) << 2, *it)
+        })
+        .collect();
+    keyed.sort_unstable_by_key(|&(m, it)| (m, face(&it)));
+    for (dst, (_, it)) in items.iter_mut().zip(keyed) {
+        *dst = it;
+    }
+}
+
+/// The low 20 bits of `x` spread to every third bit.
+fn spread(x: u64) -> u64 {
+    let mut x = x & 0xF_FFFF;
+    x = (x | x << 32) & 0x001F_0000_0000_FFFF;
+    x = (x | x << 16) & 0x001F_0000_FF00_00FF;
+    x = (x | x << 8) & 0x100F_00F0_0F00_F00F;
+    x = (x | x << 4) & 0x10C3_0C30_C30C_30C3;
+    x = (x | x << 2) & 0x1249_2492_4924_9249;
+    x
+}
+
+/// SplitMix64 (Steele, Lea, Flood, OOPSLA 2014) started from a mix of the seed and a
+/// face index: one independent, platform-independent stream per face.
+struct FaceStream(u64);
+
+impl FaceStream {
+    fn new(seed: u64, face: u32) -> FaceStream {
+        let mut s = FaceStream(seed ^ (face as u64).wrapping_mul(0xD1B5_4A32_D192_ED03));
+        s.0 = s.next_u64();
+        s
+    }
+
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1) with 53 random bits.
+    fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 }
 
@@ -329,7 +482,7 @@ mod tests {
         // 0.142). Total so far 37; Metro's face target = 50 − 37 = 13, ρ = 26, the face
         // asks for 13 and gets a k = 7 lattice: 10 points.
         let s = right_triangle();
-        let plan = Plan::new(&s, 53, Sampling::default());
+        let plan = Plan::new(&s, 53, Sampling::default(), FaceSampling::Lattice);
         assert_eq!(
             plan.counts,
             SampleCounts {
@@ -357,7 +510,7 @@ mod tests {
     #[test]
     fn a_target_below_the_vertex_count_gives_vertex_samples_only() {
         let s = right_triangle();
-        let plan = Plan::new(&s, 2, Sampling::default());
+        let plan = Plan::new(&s, 2, Sampling::default(), FaceSampling::Lattice);
         assert_eq!(plan.counts.total(), 3);
         assert_eq!(plan.counts.vertex, 3);
     }
@@ -365,7 +518,7 @@ mod tests {
     #[test]
     fn chunks_cover_all_samples_once() {
         let s = right_triangle();
-        let plan = Plan::new(&s, 100_000, Sampling::default());
+        let plan = Plan::new(&s, 100_000, Sampling::default(), FaceSampling::Lattice);
         assert!(plan.chunk_count() >= 1);
         assert_eq!(plan.points(&s).len() as u64, plan.counts.total());
         // About the target: Metro loses roughly V samples to the double subtraction.

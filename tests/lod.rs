@@ -1,12 +1,13 @@
 //! LOD sets end to end: level counts, frozen faces, outputs read back, manifest.
 
 use densify::detect::NgOptions;
-use densify::lod::builder::{build, LodOptions, LodSet};
+use densify::lod::builder::{build, LodOptions, LodSet, MetroSampling, Stage};
 use densify::lod::export::{check_gltf, parse_glb};
 use densify::lod::levels;
 use densify::lod::manifest::{write_set, Input, Manifest, OutputFormat};
 use densify::lod::predictor::{FaceSource, Predictor};
 use densify::mesh::{frozen_faces, Group, Topology};
+use densify::metro::{MetroOptions, Reference};
 use densify::Mesh;
 use std::path::PathBuf;
 
@@ -159,6 +160,20 @@ fn explicit_levels_keep_frozen_faces_and_write_glb() {
     }
     assert!(set.levels.iter().all(|l| l.frozen_faces > 0));
     assert_frozen_intact(&mesh, &set);
+    // Measured in the background while the chain went on, with the original's samples
+    // drawn once: the same reports as measuring each level on its own afterwards.
+    let reference = Reference::new(&mesh).unwrap();
+    let (sampling, face_sampling) = MetroSampling::Uniform.options();
+    let alone = MetroOptions {
+        samples: Some(20_000),
+        sampling,
+        face_sampling,
+        ..MetroOptions::default()
+    };
+    for l in &set.levels {
+        assert_eq!(reference.compare(&l.result.mesh, &alone).unwrap(), l.error);
+        assert_eq!(l.error.sample_counts.forward.vertex, 0);
+    }
     // Coarser levels are worse, and switch points fall.
     let e: Vec<f64> = set
         .levels
@@ -344,5 +359,11 @@ fn bad_requests_are_errors() {
     assert!(build(&tiny, &options(None), &p, &mut |_| true).is_err());
     // Cancelling from the progress callback stops the build.
     let r = build(&mesh, &options(Some(vec![700, 400])), &p, &mut |_| false);
+    assert!(matches!(r, Err(densify::Error::Cancelled)));
+    // Also once level 0 is being measured in the background: the build stops at
+    // level 1's hand-over and waits for level 0's measurement to end.
+    let r = build(&mesh, &options(Some(vec![700, 500, 400])), &p, &mut |s| {
+        s != Stage::Measure { level: 1 }
+    });
     assert!(matches!(r, Err(densify::Error::Cancelled)));
 }

@@ -1,7 +1,10 @@
 //! Metro error: analytic cases, symmetry, determinism across thread counts, errors.
 
 use densify::mesh::shapes::icosphere;
-use densify::metro::{metro, sample_points, MetroOptions, Reference, Region, Sampling};
+use densify::metro::{
+    metro, sample_points, sample_points_with, FaceSampling, MetroOptions, Reference, Region,
+    Sampling,
+};
 use densify::Mesh;
 
 /// A regular grid of `n × n` squares over [0, s]², each split by a diagonal
@@ -185,6 +188,183 @@ fn reference_reuse_equals_one_shot() {
         );
     }
     assert!((reference.distance([0.0, 0.0, 3.0]) - 2.0).abs() < 1e-6);
+}
+
+/// Face samples only, placed by stratified Monte Carlo.
+fn stratified(samples: u64, seed: u64) -> MetroOptions {
+    MetroOptions {
+        samples: Some(samples),
+        sampling: Sampling {
+            vertices: false,
+            edges: false,
+            faces: true,
+        },
+        face_sampling: FaceSampling::Stratified { seed },
+        ..MetroOptions::default()
+    }
+}
+
+#[test]
+fn stratified_samples_estimate_the_area_averages() {
+    // A: the unit right triangle in z = 0, cut into 16 equal triangles. B: a large
+    // triangle in the plane z = x. The distance from (x, y, 0) to that plane is
+    // x / √2; over the triangle E[x] = 1/3 and E[x²] = 1/6, so mean = 1 / (3√2) ≈
+    // 0.2357, RMS = √(1/12) ≈ 0.2887, and the largest value 1/√2 is at (1, 0).
+    let n = 4u32;
+    let mut pos = Vec::new();
+    let mut id = std::collections::HashMap::new();
+    for j in 0..=n {
+        for i in 0..=n - j {
+            id.insert((i, j), pos.len() as u32);
+            pos.push([i as f32 / n as f32, j as f32 / n as f32, 0.0]);
+        }
+    }
+    let mut faces = Vec::new();
+    for j in 0..n {
+        for i in 0..n - j {
+            faces.push([id[&(i, j)], id[&(i + 1, j)], id[&(i, j + 1)]]);
+            if i + j + 1 < n {
+                faces.push([id[&(i + 1, j)], id[&(i + 1, j + 1)], id[&(i, j + 1)]]);
+            }
+        }
+    }
+    assert_eq!(faces.len(), 16);
+    let a = Mesh::from_triangles(pos, faces);
+    let b = Mesh::from_triangles(
+        vec![[-10.0, -10.0, -10.0], [10.0, -10.0, 10.0], [0.0, 10.0, 0.0]],
+        vec![[0, 1, 2]],
+    );
+    let (mean, rms, max) = (
+        1.0 / (3.0 * 2f64.sqrt()),
+        (1.0f64 / 12.0).sqrt(),
+        0.5f64.sqrt(),
+    );
+    for seed in [1, 2] {
+        let r = metro(&a, &b, &stratified(20_000, seed)).unwrap();
+        assert_eq!(
+            r.sample_counts.forward.vertex + r.sample_counts.forward.edge,
+            0
+        );
+        let n = r.samples.forward;
+        assert!((19_990..=20_000).contains(&n), "{n}");
+        // Monte Carlo standard error of the mean here is about 0.5 %.
+        assert!(
+            (r.forward.mean - mean).abs() < 0.02 * mean,
+            "{:?}",
+            r.forward
+        );
+        assert!((r.forward.rms - rms).abs() < 0.02 * rms, "{:?}", r.forward);
+        assert!(r.forward.max <= max + 1e-6 && r.forward.max > 0.97 * max);
+    }
+    // Stratified: a target of one sample per (equal-area) face puts exactly one
+    // sample into every face.
+    let one_each = sample_points_with(
+        &a,
+        16,
+        stratified(0, 0).sampling,
+        FaceSampling::Stratified { seed: 9 },
+    )
+    .unwrap();
+    assert_eq!(one_each.len(), 16);
+    for f in &a.faces {
+        let [p0, p1, p2] = f.map(|v| a.positions[v as usize].map(f64::from));
+        let inside = |q: &[f64; 3]| {
+            let cross = |u: [f64; 3], v: [f64; 3], w: &[f64; 3]| {
+                (v[0] - u[0]) * (w[1] - u[1]) - (v[1] - u[1]) * (w[0] - u[0])
+            };
+            let s = cross(p0, p1, &p2).signum();
+            [cross(p0, p1, q), cross(p1, p2, q), cross(p2, p0, q)]
+                .iter()
+                .all(|&c| c * s > 0.0)
+        };
+        assert_eq!(one_each.iter().filter(|q| inside(q)).count(), 1, "{f:?}");
+    }
+    // Different seeds give different sample sets; the same seed the same one.
+    let s1 = sample_points_with(
+        &a,
+        500,
+        stratified(0, 0).sampling,
+        FaceSampling::Stratified { seed: 1 },
+    )
+    .unwrap();
+    let s1b = sample_points_with(
+        &a,
+        500,
+        stratified(0, 0).sampling,
+        FaceSampling::Stratified { seed: 1 },
+    )
+    .unwrap();
+    let s2 = sample_points_with(
+        &a,
+        500,
+        stratified(0, 0).sampling,
+        FaceSampling::Stratified { seed: 2 },
+    )
+    .unwrap();
+    assert_eq!(s1, s1b);
+    assert_ne!(s1, s2);
+    // Every sample lies on A: in z = 0, inside the triangle.
+    for p in &s1 {
+        assert!(
+            p[2] == 0.0 && p[0] >= 0.0 && p[1] >= 0.0 && p[0] + p[1] <= 1.0 + 1e-12,
+            "{p:?}"
+        );
+    }
+}
+
+#[test]
+fn drawn_forward_samples_give_the_same_result() {
+    let a = icosphere(3, 1.0);
+    let reference = Reference::new(&a).unwrap();
+    for opts in [
+        stratified(5_000, 7),
+        MetroOptions {
+            samples: Some(5_000),
+            ..MetroOptions::default()
+        },
+    ] {
+        let target = 5_000;
+        let drawn = reference.forward_samples(target, opts.sampling, opts.face_sampling);
+        assert!(!drawn.is_empty());
+        for level in 0..3 {
+            let b = icosphere(level, 1.0);
+            let fresh = reference.compare(&b, &opts).unwrap();
+            let reused = reference.compare_using(&b, &drawn, &opts).unwrap();
+            assert_eq!(fresh, reused);
+            assert_eq!(fresh.forward.mean.to_bits(), reused.forward.mean.to_bits());
+            assert_eq!(drawn.len() as u64, fresh.samples.forward);
+        }
+        // Samples drawn for another target are refused.
+        let other = MetroOptions {
+            samples: Some(4_000),
+            ..opts.clone()
+        };
+        let e = reference
+            .compare_using(&icosphere(1, 1.0), &drawn, &other)
+            .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("forward samples were drawn for 5000"),
+            "{e}"
+        );
+    }
+}
+
+#[test]
+fn stratified_results_do_not_depend_on_threads() {
+    let a = icosphere(3, 1.0);
+    let b = icosphere(1, 1.0);
+    let opts = stratified(30_000, 3);
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| metro(&a, &b, &opts).unwrap())
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one, two);
+    assert_eq!(one.backward.rms.to_bits(), two.backward.rms.to_bits());
 }
 
 #[test]

@@ -464,6 +464,38 @@ mod tests {
     }
 
     #[test]
+    fn morton_bits_interleave() {
+        assert_eq!(spread(0b1), 0b1);
+        assert_eq!(spread(0b101), 0b1_000_001);
+        assert_eq!(spread(0xF_FFFF).count_ones(), 20);
+        // x, y, z bits land in positions 3i, 3i + 1, 3i + 2.
+        assert_eq!(spread(1) | spread(1) << 1 | spread(1) << 2, 0b111);
+    }
+
+    #[test]
+    fn stratified_counts_follow_the_area() {
+        // One triangle of area 1/2: all samples go to it, each inside it.
+        let s = right_triangle();
+        let only_faces = Sampling {
+            vertices: false,
+            edges: false,
+            faces: true,
+        };
+        let plan = Plan::new(&s, 100, only_faces, FaceSampling::Stratified { seed: 4 });
+        assert_eq!(
+            plan.counts,
+            SampleCounts {
+                vertex: 0,
+                edge: 0,
+                face: 100
+            }
+        );
+        for p in plan.points(&s) {
+            assert!(p[0] >= 0.0 && p[1] >= 0.0 && p[0] + p[1] <= 1.0 && p[2] == 0.0);
+        }
+    }
+
+    #[test]
     fn lattice_sizes_follow_metro() {
         // k = ⌊(√(1+8n)+5)/2⌋ and (k−3)(k−2)/2 interior nodes.
         assert_eq!(lattice_side(1), 4);

@@ -47,6 +47,11 @@ pub struct Args {
     /// count).
     #[arg(long, default_value_t = builder::DEFAULT_METRO_SAMPLES)]
     pub metro_samples: u64,
+    /// Where Metro's samples go: `uniform` (area-uniform stratified face samples: mean
+    /// and RMS within about 1 % of a dense run) or `metro` (Metro's own mix of every
+    /// vertex, edge points and face lattices).
+    #[arg(long, default_value = "uniform")]
+    pub metro_sampling: String,
     /// Print the manifest as JSON instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -55,6 +60,7 @@ pub struct Args {
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
     let format = OutputFormat::parse(&args.format)?;
+    let metro_sampling = builder::MetroSampling::parse(&args.metro_sampling)?;
     let (mesh, input_name, hash, stem) = match &args.mesh {
         Some(p) => {
             let bytes = std::fs::read(p).map_err(|source| Error::Io {
@@ -90,6 +96,7 @@ pub fn run(args: Args) -> Result<()> {
             ..NgOptions::default()
         },
         metro_samples: (args.metro_samples > 0).then_some(args.metro_samples),
+        metro_sampling,
         ..LodOptions::default()
     };
     let bar = if std::io::stderr().is_terminal() {
@@ -129,6 +136,7 @@ pub fn run(args: Args) -> Result<()> {
         "detector_seed": args.seed,
         "nodes": args.nodes,
         "metro_samples": args.metro_samples,
+        "metro_sampling": metro_sampling,
         "pixel_error": opts.pixel_error,
         "screen_height": opts.screen_height,
         "max_frozen_share": builder::MAX_FROZEN_SHARE,

@@ -188,6 +188,19 @@ fn reference_reuse_equals_one_shot() {
         );
     }
     assert!((reference.distance([0.0, 0.0, 3.0]) - 2.0).abs() < 1e-6);
+    // A reference for few queries gets the Morton-order tree: the same numbers.
+    let light = Reference::for_queries(&a, 1000).unwrap();
+    for level in 0..3 {
+        let b = icosphere(level, 1.0);
+        let opts = MetroOptions {
+            samples: Some(3000),
+            ..MetroOptions::default()
+        };
+        assert_eq!(
+            light.compare(&b, &opts).unwrap(),
+            reference.compare(&b, &opts).unwrap()
+        );
+    }
 }
 
 /// Face samples only, placed by stratified Monte Carlo.

@@ -51,10 +51,11 @@ pub const MAX_FROZEN_SHARE: f64 = 0.5;
 
 /// Default Metro samples per direction and level (with [`MetroSampling::Uniform`]).
 /// On the kitten (106k faces) and the bunny (69k faces), 50 000 stratified samples per
-/// direction put every level's mean and RMS within 1.5 % of a 3-million-sample run
-/// (most within 0.5 %), at about a quarter of the queries the earlier default (100 000
-/// samples with Metro's vertex/edge-heavy mix: 200k–400k queries per level, its mean
-/// 5–20 % above the area average) made. BENCHMARKS.md has the table.
+/// direction put every level's mean and RMS within 0.6 % of a 3-million-sample run, at
+/// a quarter of the queries the earlier default made (100 000 with Metro's
+/// vertex/edge-heavy mix: 200k–400k queries per level, its mean up to 17 % above the
+/// area average). The maximum is a lower bound, 5–35 % below the dense run's there.
+/// BENCHMARKS.md has the table.
 pub const DEFAULT_METRO_SAMPLES: u64 = 50_000;
 
 /// How [`build`] samples the surfaces for Metro.
@@ -255,7 +256,11 @@ pub fn build(
         || {
             let topo = Topology::build(mesh);
             let reference = topo.as_ref().ok().map(|_| {
-                Reference::new(mesh).map(|r| {
+                // Every level queries the original with about `target` backward samples.
+                let target = opts.metro_samples.unwrap_or(10 * input_faces as u64);
+                let queries =
+                    target.saturating_mul(opts.faces.as_ref().map_or(opts.levels, Vec::len) as u64);
+                Reference::for_queries(mesh, queries).map(|r| {
                     let target = r.target_samples(mesh, &metro_opts);
                     let samples = r.forward_samples(target, metro_sampling, face_sampling);
                     (r, samples)

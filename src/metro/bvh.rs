@@ -18,6 +18,13 @@
 //!    triangle that was closest to the previous, nearby sample); its exact distance is
 //!    a valid upper bound that prunes most of the tree from the start.
 //!
+//! A cheaper build for trees that serve few queries ([`Bvh::new_morton`]): triangles
+//! sorted by the Morton code of their box centres, each node split where the highest
+//! differing bit of its range's codes changes (the radix tree of T. Karras, "Maximizing
+//! parallelism in the construction of BVHs, octrees, and k-d trees", HPG 2012, built
+//! top-down), boxes filled in bottom-up. The queries are the same and exact on either
+//! tree; only their speed differs.
+//!
 //! Zero-area triangles are handled exactly as the union of their three edges.
 
 /// A point or vector in f64.
@@ -383,6 +390,99 @@ impl Bvh {
         }
     }
 
+    /// Builds the tree by Morton order instead of the SAH (module docs): several times
+    /// faster to build, somewhat slower to query; for a tree that answers about as many
+    /// queries as it has triangles (a compared mesh in an LOD chain).
+    pub fn new_morton(triangles: &[[V3; 3]]) -> Bvh {
+        let n = triangles.len();
+        let tris: Vec<Tri> = triangles
+            .iter()
+            .map(|t| Tri::new(t[0], t[1], t[2]))
+            .collect();
+        let bounds: Vec<(V3, V3)> = tris.iter().map(Tri::bounds).collect();
+        let (mut lo, mut hi) = (EMPTY_LO, EMPTY_HI);
+        for &(a, b) in &bounds {
+            let c: V3 = std::array::from_fn(|k| 0.5 * (a[k] + b[k]));
+            grow(&mut lo, &mut hi, c, c);
+        }
+        let scale: V3 = std::array::from_fn(|k| {
+            if hi[k] > lo[k] {
+                1_048_575.0 / (hi[k] - lo[k])
+            } else {
+                0.0
+            }
+        });
+        let mut keyed: Vec<(u64, u32)> = bounds
+            .iter()
+            .enumerate()
+            .map(|(i, &(a, b))| {
+                let q: [u64; 3] = std::array::from_fn(|k| {
+                    ((0.5 * (a[k] + b[k]) - lo[k]) * scale[k]).clamp(0.0, 1_048_575.0) as u64
+                });
+                (morton3(q), i as u32)
+            })
+            .collect();
+        keyed.sort_unstable();
+        let mut nodes = Vec::with_capacity(2 * n.div_ceil(LEAF_SIZE).max(1));
+        nodes.push(Node::EMPTY);
+        if n > 0 {
+            let mut work = vec![(0usize, 0usize, n)];
+            while let Some((ni, s, e)) = work.pop() {
+                if e - s <= LEAF_SIZE {
+                    nodes[ni].start = s as u32;
+                    nodes[ni].count = (e - s) as u32;
+                    continue;
+                }
+                let (first, last) = (keyed[s].0, keyed[e - 1].0);
+                let m = if first == last {
+                    (s + e) / 2
+                } else {
+                    // First index whose code has the highest differing bit set.
+                    let bit = 63 - (first ^ last).leading_zeros();
+                    let prefix = first >> bit;
+                    s + keyed[s..e].partition_point(|&(c, _)| c >> bit == prefix)
+                };
+                let left = nodes.len();
+                nodes[ni].start = left as u32;
+                nodes[ni].count = 0;
+                nodes.extend([Node::EMPTY; 2]);
+                work.push((left + 1, m, e));
+                work.push((left, s, m));
+            }
+            // Children come after their parent: fill the boxes from the back.
+            for ni in (0..nodes.len()).rev() {
+                let node = nodes[ni];
+                let (mut blo, mut bhi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+                let mut add = |l: [f32; 3], h: [f32; 3]| {
+                    for k in 0..3 {
+                        blo[k] = if l[k] < blo[k] { l[k] } else { blo[k] };
+                        bhi[k] = if h[k] > bhi[k] { h[k] } else { bhi[k] };
+                    }
+                };
+                if node.count > 0 {
+                    let s = node.start as usize;
+                    for &(_, id) in &keyed[s..s + node.count as usize] {
+                        let (l, h) = bounds[id as usize];
+                        add(round_down(l), round_up(h));
+                    }
+                } else {
+                    let l = node.start as usize;
+                    add(nodes[l].lo, nodes[l].hi);
+                    add(nodes[l + 1].lo, nodes[l + 1].hi);
+                }
+                nodes[ni].lo = blo;
+                nodes[ni].hi = bhi;
+            }
+        }
+        let ids: Vec<u32> = keyed.iter().map(|&(_, id)| id).collect();
+        let ordered: Vec<Tri> = ids.iter().map(|&i| tris[i as usize]).collect();
+        Bvh {
+            nodes,
+            tris: ordered,
+            ids,
+        }
+    }
+
     /// Whether the tree holds no triangle.
     #[cfg(test)]
     pub fn is_empty(&self) -> bool {
@@ -447,6 +547,19 @@ impl Bvh {
         best.face = self.ids[best.slot as usize];
         Some(best)
     }
+}
+
+/// Interleaves the low 20 bits of three coordinates (x in bit 0, y in 1, z in 2, …).
+fn morton3(q: [u64; 3]) -> u64 {
+    let spread = |x: u64| {
+        let mut x = x & 0xF_FFFF;
+        x = (x | x << 32) & 0x001F_0000_0000_FFFF;
+        x = (x | x << 16) & 0x001F_0000_FF00_00FF;
+        x = (x | x << 8) & 0x100F_00F0_0F00_F00F;
+        x = (x | x << 4) & 0x10C3_0C30_C30C_30C3;
+        (x | x << 2) & 0x1249_2492_4924_9249
+    };
+    spread(q[0]) | spread(q[1]) << 1 | spread(q[2]) << 2
 }
 
 fn range_bounds(prims: &[Prim]) -> (V3, V3, V3, V3) {
@@ -638,21 +751,32 @@ mod tests {
             tris.push([[5.0, 5.0, 5.0], [6.0, 5.0, 5.0], [5.0, 6.0, 5.0]]);
         }
         tris.push([[1.0, 1.0, 1.0], [2.0, 2.0, 2.0], [3.0, 3.0, 3.0]]);
-        let bvh = Bvh::new(&tris);
-        let mut scratch = Scratch::default();
-        let mut hint = None;
-        for _ in 0..2000 {
-            let p = [
-                lcg(&mut s) * 14.0 - 2.0,
-                lcg(&mut s) * 14.0 - 2.0,
-                lcg(&mut s) * 14.0 - 2.0,
-            ];
-            let hit = bvh.closest(p, hint, &mut scratch).unwrap();
-            assert_eq!(hit.dist2, brute(&tris, p));
-            let t = tris[hit.face as usize];
-            assert_eq!(Tri::new(t[0], t[1], t[2]).dist2(p), hit.dist2);
-            hint = Some(hit.slot);
+        for bvh in [Bvh::new(&tris), Bvh::new_morton(&tris)] {
+            let mut scratch = Scratch::default();
+            let mut hint = None;
+            let mut q = s;
+            for _ in 0..2000 {
+                let p = [
+                    lcg(&mut q) * 14.0 - 2.0,
+                    lcg(&mut q) * 14.0 - 2.0,
+                    lcg(&mut q) * 14.0 - 2.0,
+                ];
+                let hit = bvh.closest(p, hint, &mut scratch).unwrap();
+                assert_eq!(hit.dist2, brute(&tris, p));
+                let t = tris[hit.face as usize];
+                assert_eq!(Tri::new(t[0], t[1], t[2]).dist2(p), hit.dist2);
+                hint = Some(hit.slot);
+            }
         }
+    }
+
+    #[test]
+    fn morton_codes_interleave_bits() {
+        assert_eq!(morton3([1, 0, 0]), 0b001);
+        assert_eq!(morton3([0, 1, 0]), 0b010);
+        assert_eq!(morton3([0, 0, 1]), 0b100);
+        assert_eq!(morton3([0b11, 0, 0b1]), 0b1_101);
+        assert_eq!(morton3([0xF_FFFF; 3]).count_ones(), 60);
     }
 
     #[test]

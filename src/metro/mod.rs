@@ -243,8 +243,17 @@ struct Prepared {
     bbox: ([f64; 3], [f64; 3]),
 }
 
+/// A compared mesh's tree is built by Morton order ([`Bvh::new_morton`]) when it will
+/// answer fewer than this many queries per triangle; the SAH build costs more than it
+/// saves then.
+const MORTON_BELOW_QUERIES_PER_TRIANGLE: u64 = 4;
+
 impl Prepared {
     fn new(mesh: &Mesh, role: &str) -> Result<Prepared> {
+        Prepared::with_tree(mesh, role, false)
+    }
+
+    fn with_tree(mesh: &Mesh, role: &str, morton: bool) -> Result<Prepared> {
         if mesh.faces.is_empty() {
             return Err(Error::input(format!("{role} has no faces")));
         }
@@ -261,7 +270,11 @@ impl Prepared {
         let tris: Vec<[V3; 3]> = (0..surface.faces.len())
             .map(|f| surface.corners(f))
             .collect();
-        let bvh = Bvh::new(&tris);
+        let bvh = if morton {
+            Bvh::new_morton(&tris)
+        } else {
+            Bvh::new(&tris)
+        };
         let (lo, hi) = mesh.bbox().expect("a mesh with faces has vertices");
         Ok(Prepared {
             surface,
@@ -286,6 +299,15 @@ impl Reference {
             "metro: reference validated and indexed in {:.3?}",
             t0.elapsed()
         );
+        Ok(Reference { inner })
+    }
+
+    /// [`Reference::new`] for about `queries` distance queries in all (e.g. levels ×
+    /// samples per direction of an LOD chain): a reference that will answer fewer than
+    /// 4 queries per triangle gets the cheaper Morton-order tree. Same results.
+    pub fn for_queries(a: &Mesh, queries: u64) -> Result<Reference> {
+        let morton = queries < MORTON_BELOW_QUERIES_PER_TRIANGLE * a.faces.len() as u64;
+        let inner = Prepared::with_tree(a, "reference mesh", morton)?;
         Ok(Reference { inner })
     }
 
@@ -377,7 +399,9 @@ impl Reference {
         let a = &self.inner;
         let b_mesh = b;
         let t0 = std::time::Instant::now();
-        let b = Prepared::new(b, "compared mesh")?;
+        let queries = self.target_samples(b, options);
+        let morton = queries < MORTON_BELOW_QUERIES_PER_TRIANGLE * b.faces.len() as u64;
+        let b = Prepared::with_tree(b, "compared mesh", morton)?;
         log::debug!(
             "metro: compared mesh validated and indexed in {:.3?}",
             t0.elapsed()

@@ -285,7 +285,7 @@ fn degenerate_and_non_manifold_faces_do_not_break_it() {
 #[test]
 fn uv_seam_stays_intact() {
     // 8×8 bumpy grid; the column x = ½ is a UV seam: faces left of it use the file
-    // vertices, faces right of it use appended copies with u shifted by 1.
+    // vertices, faces right of it use appended copies; the right half has u shifted by 1.
     let n = 8;
     let mut m = grid(n, |x, y| 0.15 * (5.0 * x).sin() * (4.0 * y).cos());
     let nv = m.positions.len();
@@ -298,6 +298,12 @@ fn uv_seam_stays_intact() {
         m.positions.push(m.positions[v]);
         uvs.push([uvs[v][0] + 1.0, uvs[v][1]]);
         weld.push(v as u32);
+    }
+    // The right half is one chart, shifted as a whole (its faces' UV field is linear).
+    for v in 0..nv {
+        if m.positions[v][0] > 0.5 {
+            uvs[v][0] += 1.0;
+        }
     }
     let right =
         |m: &Mesh, f: &[u32; 3]| f.iter().map(|&v| m.positions[v as usize][0]).sum::<f32>() > 1.5;
@@ -316,42 +322,53 @@ fn uv_seam_stays_intact() {
     m.uvs = Some(uvs);
     m.weld = weld;
     m.file_vertex_count = nv;
-    let out = simplify(&m, &[], &SimplifyOptions::default().faces(30)).unwrap();
-    check_result(&m, &[], &out).unwrap();
-    assert!(out.faces_out <= 30);
-    let o = &out.mesh;
-    let uv = o.uvs.as_ref().unwrap();
-    let mut seam_vertices = 0;
-    for f in &o.faces {
-        let is_right = right(o, f);
-        for &v in f {
-            let origin = out.vertex_origin[v as usize] as usize;
-            let is_copy = origin >= nv;
-            let on_seam = is_copy || copy[origin] != u32::MAX;
-            let (p, t) = (o.positions[v as usize], uv[v as usize]);
-            if on_seam {
-                // A seam vertex stays on the seam line, faces keep their side's copy,
-                // and each side keeps its own u.
-                assert!((p[0] - 0.5).abs() < 1e-3);
-                assert_eq!(is_copy, is_right, "a face uses the other side's copy");
-                let u = if is_copy { 1.5 } else { 0.5 };
-                assert!((t[0] - u).abs() < 1e-3, "seam uv {t:?}");
-            } else {
-                // UVs were (x, y) and are interpolated along collapses: still close.
-                assert!(
-                    (t[0] - p[0]).abs() < 0.1 && (t[1] - p[1]).abs() < 0.1,
-                    "{t:?} at {p:?}"
-                );
+    // Interpolated attributes (weights 0) keep the seam's u exactly; attribute
+    // quadrics fit each copy's u to its side's planar UV fields, which on this bumpy
+    // surface are off by (distance to a face plane) × (its slope), here up to 0.6 %.
+    for (w, tol) in [(0.0, 1e-3), (0.1, 1e-2)] {
+        let opts = SimplifyOptions::default().faces(30).attribute_weights(w, w);
+        let out = simplify(&m, &[], &opts).unwrap();
+        check_result(&m, &[], &out).unwrap();
+        assert!(out.faces_out <= 30);
+        let o = &out.mesh;
+        let uv = o.uvs.as_ref().unwrap();
+        let mut seam_vertices = 0;
+        for f in &o.faces {
+            let is_right = right(o, f);
+            for &v in f {
+                let origin = out.vertex_origin[v as usize] as usize;
+                let is_copy = origin >= nv;
+                let on_seam = is_copy || copy[origin] != u32::MAX;
+                let (p, t) = (o.positions[v as usize], uv[v as usize]);
+                if on_seam {
+                    // A seam vertex stays on the seam line, faces keep their side's copy,
+                    // and each side keeps its own u.
+                    assert!((p[0] - 0.5).abs() < 1e-3);
+                    assert_eq!(is_copy, is_right, "a face uses the other side's copy");
+                    let u = if is_copy { 1.5 } else { 0.5 };
+                    assert!((t[0] - u).abs() < tol, "weight {w}: seam uv {t:?}");
+                } else {
+                    // UVs were (x, y) (u + 1 on the right): still close.
+                    let shift = if m.positions[origin][0] > 0.5 {
+                        1.0
+                    } else {
+                        0.0
+                    };
+                    assert!(
+                        (t[0] - shift - p[0]).abs() < 0.1 && (t[1] - p[1]).abs() < 0.1,
+                        "{t:?} at {p:?}"
+                    );
+                }
+                seam_vertices += on_seam as usize;
             }
-            seam_vertices += on_seam as usize;
         }
+        assert!(seam_vertices > 0);
+        // The output's weld ids join the two copies of each surviving seam vertex.
+        let topo = Topology::build(o).unwrap();
+        assert_eq!(
+            topo.boundary_loops.len(),
+            1,
+            "the seam must not open into a hole"
+        );
     }
-    assert!(seam_vertices > 0);
-    // The output's weld ids join the two copies of each surviving seam vertex.
-    let topo = Topology::build(o).unwrap();
-    assert_eq!(
-        topo.boundary_loops.len(),
-        1,
-        "the seam must not open into a hole"
-    );
 }

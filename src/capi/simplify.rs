@@ -104,6 +104,7 @@ pub(crate) fn to_options(
         },
         boundary_weight: o.boundary_weight,
         min_normal_cos: o.min_normal_cos,
+        ..SimplifyOptions::default()
     })
 }
 

@@ -35,14 +35,14 @@ mod region;
 mod sampling;
 mod stats;
 
-pub use bvh::{closest_point_on_triangle, Feature};
+pub use bvh::{closest_point_on_triangle, Bvh, Feature, Hit, Scratch};
 pub use region::Region;
 pub use sampling::{SampleCounts, Sampling};
 pub use stats::Distances;
 
 use crate::mesh::validate;
 use crate::{Error, Mesh, Result};
-use bvh::{Bvh, Scratch, V3};
+use bvh::V3;
 use rayon::prelude::*;
 use region::RegionIndex;
 use sampling::{Plan, Surface};

@@ -2,6 +2,7 @@
 //! over [`Connectivity`], with the freezing rules of `METHOD.md` §2.6. See the module
 //! docs of [`crate::simplify`] for the outline.
 
+use super::attributes::{AttrSpace, Record, WedgeQuadrics, MAX_DIMS};
 use super::connectivity::Connectivity;
 use super::constraints::moved_normal;
 use super::heap::{Entry, Queue};
@@ -54,6 +55,9 @@ pub struct Simplifier<'m> {
     /// Working per-render-vertex normals and UVs (interpolated along collapses).
     normals: Option<Vec<[f32; 3]>>,
     uvs: Option<Vec<[f32; 2]>>,
+    /// Attribute quadrics of the render vertices (`None`: geometry-only costs, the
+    /// attributes are interpolated along collapses).
+    attr: Option<WedgeQuadrics>,
     live: usize,
     frozen_live: usize,
     target: usize,
@@ -71,6 +75,34 @@ pub struct Simplifier<'m> {
     nbrs_u: Vec<u32>,
     old_w: Vec<u32>,
     killed: Vec<u32>,
+    wedges: Vec<u32>,
+}
+
+/// The wedge groups a collapse of (a, b) merges: pairs of render copies (a's, b's)
+/// read off the faces on the edge, and the unpaired copies of either end alone
+/// (`u32::MAX` for the missing side). At most [`MAX_GROUPS`]; copies beyond that are
+/// ignored by the cost (vertices with that many attribute seams are rare).
+struct Groups {
+    n: usize,
+    g: [(u32, u32); MAX_GROUPS],
+}
+
+/// Most wedge groups one collapse takes into account.
+const MAX_GROUPS: usize = 24;
+
+impl Groups {
+    fn push(&mut self, x: (u32, u32)) {
+        if self.n < MAX_GROUPS && !self.g[..self.n].contains(&x) {
+            self.g[self.n] = x;
+            self.n += 1;
+        }
+    }
+    fn has_a(&self, r: u32) -> bool {
+        self.g[..self.n].iter().any(|&(a, _)| a == r)
+    }
+    fn has_b(&self, r: u32) -> bool {
+        self.g[..self.n].iter().any(|&(_, b)| b == r)
+    }
 }
 
 impl<'m> Simplifier<'m> {
@@ -89,6 +121,13 @@ impl<'m> Simplifier<'m> {
             return Err(Error::input(
                 "boundary weight must be finite and non-negative",
             ));
+        }
+        for (name, w) in [("normal", opts.normal_weight), ("uv", opts.uv_weight)] {
+            if !(w >= 0.0 && w.is_finite()) {
+                return Err(Error::input(format!(
+                    "{name} weight must be finite and non-negative"
+                )));
+            }
         }
         if !(-1.0..=1.0).contains(&opts.min_normal_cos) {
             return Err(Error::input("min_normal_cos must lie in [-1, 1]"));
@@ -112,6 +151,8 @@ impl<'m> Simplifier<'m> {
         let pos: Vec<[f64; 3]> = (0..n)
             .map(|v| dvec(mesh.positions[weld[v] as usize]))
             .collect();
+        let attr = AttrSpace::new(mesh, opts.normal_weight, opts.uv_weight)
+            .map(|space| WedgeQuadrics::new(mesh, space, &pos, &faces, &inert));
         let mut quad = vec![Quadric::default(); n];
         let mut flags = vec![0u8; n];
         let mut fnormal = vec![[0.0f64; 3]; nf];
@@ -217,6 +258,7 @@ impl<'m> Simplifier<'m> {
             normal0: fnormal,
             normals: mesh.normals.clone(),
             uvs: mesh.uvs.clone(),
+            attr,
             live: nf,
             frozen_live,
             target: nf,
@@ -231,6 +273,7 @@ impl<'m> Simplifier<'m> {
             nbrs_u: Vec::new(),
             old_w: Vec::new(),
             killed: Vec::new(),
+            wedges: Vec::new(),
         };
         // Initial plans are independent pure functions of the state: computed in
         // parallel, collected in edge order, so the queue is the same on any thread
@@ -266,20 +309,30 @@ impl<'m> Simplifier<'m> {
         if (fa | fb) & (LOCKED | REMOVED) != 0 || fa & fb & FROZEN != 0 {
             return None;
         }
-        let q = self.quad[a as usize].add(&self.quad[b as usize]);
+        let mut q = self.quad[a as usize].add(&self.quad[b as usize]);
         if (fa | fb) & FROZEN != 0 {
             if self.opts.freeze == FreezeMode::Strict {
                 return None;
             }
             let (u, w) = if fa & FROZEN != 0 { (a, b) } else { (b, a) };
             let p = self.pos[u as usize];
+            let mut cost = q.eval(p);
+            if let Some(wq) = &self.attr {
+                cost += self.fixed_attribute_cost(wq, u, w, p);
+            }
             return Some(Plan {
                 u,
                 w,
                 p,
-                cost: q.eval(p),
+                cost,
                 half: true,
             });
+        }
+        if let Some(wq) = &self.attr {
+            let gr = self.wedge_groups(a, b);
+            for &(ra, rb) in &gr.g[..gr.n] {
+                wq.add_eliminated(&Self::group_record(wq, ra, rb), &mut q);
+            }
         }
         let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
         let (p, cost) = place(&q, pa, pb);
@@ -296,6 +349,81 @@ impl<'m> Simplifier<'m> {
             cost,
             half: false,
         })
+    }
+
+    /// The wedge groups merged by collapsing edge (a, b) (see [`Groups`]).
+    fn wedge_groups(&self, a: u32, b: u32) -> Groups {
+        let mut gr = Groups {
+            n: 0,
+            g: [(u32::MAX, u32::MAX); MAX_GROUPS],
+        };
+        if self.mesh.weld.is_empty() {
+            // Render vertices are weld ids: one wedge per vertex.
+            gr.push((a, b));
+            return gr;
+        }
+        // Pairs first (faces on the edge), so unpaired copies are recognised.
+        let mut single = [u32::MAX; MAX_GROUPS];
+        let mut ns = 0;
+        for &f in self.conn.vertex_faces(a) {
+            let fi = f as usize;
+            if !self.conn.alive[fi] {
+                continue;
+            }
+            if self.conn.faces[fi].contains(&b) {
+                let (rb, ra) = self.corners_of(fi, b, a);
+                gr.push((ra, rb));
+            } else if ns < MAX_GROUPS {
+                let (_, r) = self.corners_of(fi, u32::MAX, a);
+                if !single[..ns].contains(&r) {
+                    single[ns] = r;
+                    ns += 1;
+                }
+            }
+        }
+        for &r in &single[..ns] {
+            if !gr.has_a(r) {
+                gr.push((r, u32::MAX));
+            }
+        }
+        for &f in self.conn.vertex_faces(b) {
+            let fi = f as usize;
+            if !self.conn.alive[fi] || self.conn.faces[fi].contains(&a) {
+                continue;
+            }
+            let (_, r) = self.corners_of(fi, u32::MAX, b);
+            if !gr.has_b(r) {
+                gr.push((u32::MAX, r));
+            }
+        }
+        gr
+    }
+
+    /// The merged attribute record of a wedge group.
+    #[inline]
+    fn group_record(wq: &WedgeQuadrics, ra: u32, rb: u32) -> Record {
+        match (ra, rb) {
+            (u32::MAX, r) | (r, u32::MAX) => wq.record(r),
+            _ => wq.merged(&[ra, rb]),
+        }
+    }
+
+    /// Attribute cost of a half-edge collapse of w onto u at u's position `p`: u's
+    /// attributes stay as they are, so each merged wedge is evaluated at them.
+    fn fixed_attribute_cost(&self, wq: &WedgeQuadrics, u: u32, w: u32, p: [f64; 3]) -> f64 {
+        let (a, b) = (u, w);
+        let gr = self.wedge_groups(a, b);
+        let normals = self.normals.as_deref();
+        let uvs = self.uvs.as_deref();
+        let mut cost = 0.0;
+        for &(ra, rb) in &gr.g[..gr.n] {
+            let rec = Self::group_record(wq, ra, rb);
+            let keep = if ra != u32::MAX { ra } else { rb };
+            let mut s = [0.0; MAX_DIMS];
+            wq.space.values(keep as usize, normals, uvs, &mut s);
+            cost += wq.eval_fixed(&rec, p, &s);
+        }
+        cost
     }
 
     /// Distinct live neighbours of `v`, ascending, into `out`.
@@ -710,6 +838,7 @@ impl<'m> Simplifier<'m> {
             }
         }
         let (ui, wi) = (u as usize, w as usize);
+        self.update_wedges(u, p, &pairs[..np]);
         self.interpolate_attributes(u, w, p, &pairs[..np]);
         if self.pos[ui] != p {
             self.pos[ui] = p;
@@ -753,8 +882,15 @@ impl<'m> Simplifier<'m> {
     /// and the matching copy of `w` at the projection of `p` onto the edge. A vertex
     /// that stays where it is (half-edge collapse, frozen) keeps its attributes bit for
     /// bit.
+    /// Attributes handled by the attribute quadrics are left to [`Self::update_wedges`].
     fn interpolate_attributes(&mut self, u: u32, w: u32, p: [f64; 3], pairs: &[(u32, u32)]) {
-        if self.normals.is_none() && self.uvs.is_none() {
+        let (do_n, do_uv) = match &self.attr {
+            Some(a) => (!a.space.normals, !a.space.uvs),
+            None => (true, true),
+        };
+        let do_n = do_n && self.normals.is_some();
+        let do_uv = do_uv && self.uvs.is_some();
+        if !do_n && !do_uv {
             return;
         }
         let (pu, pw) = (self.pos[u as usize], self.pos[w as usize]);
@@ -789,7 +925,7 @@ impl<'m> Simplifier<'m> {
             }
             done[k] = ru;
             let (rw, ru) = (rw as usize, ru as usize);
-            if let Some(n) = &mut self.normals {
+            if let Some(n) = self.normals.as_mut().filter(|_| do_n) {
                 let m: [f64; 3] =
                     std::array::from_fn(|c| (1.0 - t) * n[ru][c] as f64 + t * n[rw][c] as f64);
                 let l = dot(m, m).sqrt();
@@ -797,12 +933,47 @@ impl<'m> Simplifier<'m> {
                     n[ru] = m.map(|c| (c / l) as f32);
                 }
             }
-            if let Some(uv) = &mut self.uvs {
+            if let Some(uv) = self.uvs.as_mut().filter(|_| do_uv) {
                 uv[ru] = std::array::from_fn(|c| {
                     ((1.0 - t) * uv[ru][c] as f64 + t * uv[rw][c] as f64) as f32
                 });
             }
         }
+    }
+
+    /// With attribute quadrics: merges the quadric of every copy of w into its partner
+    /// copy of u, then gives every copy of u the optimal attributes at `p`. A frozen
+    /// survivor (half-edge collapse) keeps its attributes bit for bit.
+    fn update_wedges(&mut self, u: u32, p: [f64; 3], pairs: &[(u32, u32)]) {
+        let Some(wq) = &mut self.attr else {
+            return;
+        };
+        for (k, &(rw, ru)) in pairs.iter().enumerate() {
+            if !pairs[..k].contains(&(rw, ru)) {
+                wq.merge_into(ru, rw);
+            }
+        }
+        if self.flags[u as usize] & FROZEN != 0 {
+            return;
+        }
+        let mut wedges = std::mem::take(&mut self.wedges);
+        wedges.clear();
+        for &f in self.conn.vertex_faces(u) {
+            let fi = f as usize;
+            if self.conn.alive[fi] {
+                let (_, r) = self.corners_of(fi, u32::MAX, u);
+                if !wedges.contains(&r) {
+                    wedges.push(r);
+                }
+            }
+        }
+        let wq = self.attr.as_ref().expect("checked above");
+        for &r in &wedges {
+            if let Some(s) = wq.optimum(&wq.record(r), p) {
+                wq.write(r as usize, &s, self.normals.as_mut(), self.uvs.as_mut());
+            }
+        }
+        self.wedges = wedges;
     }
 
     /// The current mesh and its bookkeeping.

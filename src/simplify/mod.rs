@@ -40,16 +40,27 @@
 //! attribute lengths) are refused with [`crate::Error::Input`].
 //!
 //! # Attributes
-//! When the survivor of a collapse moves, its normals and UVs are interpolated between
+//! Normals and UVs enter the costs through attribute quadrics ([`attributes`], after
+//! Hoppe 1999): every render copy (*wedge*) of a vertex accumulates the attribute
+//! error of the faces using it; a collapse costs the geometric quadric plus, for every
+//! wedge of the merged vertex, the attribute error with the attributes at their
+//! optimum for the chosen position (eliminated: still one 3×3 placement solve). The
+//! surviving wedges take those optimal attributes (normals renormalised). Weights
+//! ([`SimplifyOptions::normal_weight`], [`SimplifyOptions::uv_weight`]) are relative
+//! to the bounding-box diagonal and the UV extent, so they mean the same on any mesh
+//! size; a weight of 0 turns that attribute off, and it is then interpolated between
 //! the two endpoints' matching copies at the projection of the new position onto the
-//! edge (normals renormalised); a survivor that stays put (half-edge collapse onto a
-//! frozen vertex) keeps its attributes bit for bit. Seams are kept intact: a collapse
-//! must map every render copy of the removed vertex to a distinct copy of the
-//! survivor, seam edges (UV, normal or material discontinuities) carry constraint
-//! planes, and a free vertex merging into a seam vertex leaves the seam's attributes
-//! alone. Attribute-aware quadrics (Garland & Heckbert 1998, Hoppe 1999) are not
-//! implemented: attributes do not influence the collapse order.
+//! edge (the behaviour without attribute quadrics). Meshes without attributes do no
+//! attribute work at all. A survivor that stays put on a frozen vertex (half-edge
+//! collapse) keeps its attributes bit for bit, and that collapse is costed with them.
+//!
+//! Seams are kept intact: a collapse must map every render copy of the removed vertex
+//! to a distinct copy of the survivor, and seam edges (UV, normal or material
+//! discontinuities) carry constraint planes. Each side of a seam keeps its own
+//! attributes, fitted to its own faces. Without attribute quadrics a free vertex
+//! merging into a seam vertex leaves the seam's attributes alone.
 
+pub mod attributes;
 pub mod check;
 pub mod connectivity;
 pub mod constraints;
@@ -89,7 +100,8 @@ pub struct SimplifyOptions {
     /// Face budget. Default: `Ratio(0.1)`.
     pub target: Target,
     /// Stop before any collapse whose quadric cost (area-weighted squared distance,
-    /// in model units⁴) exceeds this. Default: none.
+    /// in model units⁴, plus the weighted attribute error in the same unit) exceeds
+    /// this. Default: none.
     pub max_error: Option<f64>,
     /// Freezing rule. Default: [`FreezeMode::Border`].
     pub freeze: FreezeMode,
@@ -99,7 +111,28 @@ pub struct SimplifyOptions {
     /// Smallest allowed cosine between a face normal before and after a collapse.
     /// Default: 0 (any rotation below 90°).
     pub min_normal_cos: f64,
+    /// Weight of the normal error in the attribute-aware quadrics: a unit change of a
+    /// normal (about 57°) costs as much as a geometric deviation of `normal_weight`
+    /// bounding-box diagonals. 0 turns normals off (they are then interpolated along
+    /// collapses). Ignored for meshes without normals. Default: see
+    /// [`DEFAULT_NORMAL_WEIGHT`].
+    pub normal_weight: f64,
+    /// Weight of the UV error: a change of the mesh's whole UV extent costs as much as
+    /// a geometric deviation of `uv_weight` bounding-box diagonals. 0 turns UVs off.
+    /// Ignored for meshes without UVs. Default: see [`DEFAULT_UV_WEIGHT`].
+    pub uv_weight: f64,
 }
+
+/// Default [`SimplifyOptions::normal_weight`]: a normal turned by 10° (0.17) costs
+/// like a geometric deviation of 0.017 % of the diagonal. Normals change with
+/// curvature in every collapse on a curved surface, so a larger weight trades geometry
+/// for normals quickly (horse, 10 %: weight 0.003 adds 20 % Metro error, 0.01 60 %;
+/// see BENCHMARKS.md). Even a small weight gets the least-squares optimal normals.
+pub const DEFAULT_NORMAL_WEIGHT: f64 = 0.001;
+/// Default [`SimplifyOptions::uv_weight`]: a UV shift of 1 % of the UV extent costs
+/// like a geometric deviation of 0.01 % of the diagonal (geometric Metro error within
+/// a few % of geometry-only costs on the measured meshes, UV error about halved).
+pub const DEFAULT_UV_WEIGHT: f64 = 0.01;
 
 impl Default for SimplifyOptions {
     fn default() -> Self {
@@ -109,6 +142,8 @@ impl Default for SimplifyOptions {
             freeze: FreezeMode::Border,
             boundary_weight: 1000.0,
             min_normal_cos: 0.0,
+            normal_weight: DEFAULT_NORMAL_WEIGHT,
+            uv_weight: DEFAULT_UV_WEIGHT,
         }
     }
 }
@@ -141,6 +176,14 @@ impl SimplifyOptions {
     /// Set the boundary/seam constraint weight.
     pub fn boundary_weight(mut self, w: f64) -> Self {
         self.boundary_weight = w;
+        self
+    }
+
+    /// Set the attribute weights (normals, UVs); `(0, 0)` gives geometry-only costs
+    /// with attributes interpolated along collapses.
+    pub fn attribute_weights(mut self, normal: f64, uv: f64) -> Self {
+        self.normal_weight = normal;
+        self.uv_weight = uv;
         self
     }
 

@@ -2,7 +2,7 @@
 //! quadrics vs meshoptimizer's attribute-aware simplifiers, same meshes, targets, run.
 //!
 //! `cargo run --release --example attr_bench -- [--reps N] [--meshes a,b,...]
-//!  [--samples N] [--weights N,UV]`
+//!  [--samples N] [--weights N,UV] [--peers interp,attr,...] [--no-eval]`
 //!
 //! For each mesh with UVs and/or normals in /work/shared/meshes (skipped when absent)
 //! and each target (10 %, 1 %, 1500 faces), interleaved and repeated (median time):
@@ -96,7 +96,7 @@ fn bary(q: V3, a: V3, b: V3, c: V3) -> [f64; 3] {
     let (e1, e2, d) = (sub(b, a), sub(c, a), sub(q, a));
     let (a11, a12, a22) = (dot(e1, e1), dot(e1, e2), dot(e2, e2));
     let det = a11 * a22 - a12 * a12;
-    if !(det > 1e-300) {
+    if det.is_nan() || det <= 1e-300 {
         return [1.0 / 3.0; 3];
     }
     let (d1, d2) = (dot(d, e1), dot(d, e2));
@@ -142,7 +142,7 @@ impl AttrRef {
             total += m.face_area(f);
             acc.push(total);
         }
-        let mut rng = Rng(0xa77_2b);
+        let mut rng = Rng(0x000a_772b);
         let samples = (0..count)
             .map(|_| {
                 let x = rng.unit() * total;
@@ -332,6 +332,9 @@ fn main() {
             Some((a.parse().ok()?, b.parse().ok()?))
         })
         .unwrap_or((DEFAULT_NORMAL_WEIGHT, DEFAULT_UV_WEIGHT));
+    let peers_wanted: Option<Vec<String>> =
+        value("--peers").map(|s| s.split(',').map(str::to_string).collect());
+    let eval = !args.iter().any(|a| a == "--no-eval");
     let dir = Path::new("/work/shared/meshes");
     let metro_opts = MetroOptions {
         samples: Some(300_000),
@@ -393,6 +396,12 @@ fn main() {
             let mut outs: Vec<Option<(Mesh, Vec<u32>)>> = vec![None, None, None, None];
             for _ in 0..reps {
                 for (k, times) in times.iter_mut().enumerate() {
+                    if peers_wanted
+                        .as_ref()
+                        .is_some_and(|p| !p.iter().any(|x| x == peers[k]))
+                    {
+                        continue;
+                    }
                     let t = Instant::now();
                     let o = match k {
                         0 | 1 => {
@@ -417,14 +426,20 @@ fn main() {
                 }
             }
             for (k, peer) in peers.into_iter().enumerate() {
-                let (out, origin) = outs[k].take().unwrap();
-                let r = reference.compare(&out, &metro_opts).unwrap();
-                let (uv, n) = aref.errors(&out, &origin);
+                let Some((out, origin)) = outs[k].take() else {
+                    continue;
+                };
+                let (mean, (uv, n)) = if eval {
+                    let r = reference.compare(&out, &metro_opts).unwrap();
+                    (r.relative.forward.mean * 100.0, aref.errors(&out, &origin))
+                } else {
+                    (f64::NAN, (None, None))
+                };
                 println!(
                     "| {file} | {label} ({target}) | {peer} | {} | {:.1} | {:.4} | {} | {} |",
                     out.faces.len(),
                     median(&mut times[k]),
-                    r.relative.forward.mean * 100.0,
+                    mean,
                     fmt(uv, 3),
                     fmt(n, 2)
                 );

@@ -300,9 +300,9 @@ fn uv_seam_stays_intact() {
         weld.push(v as u32);
     }
     // The right half is one chart, shifted as a whole (its faces' UV field is linear).
-    for v in 0..nv {
-        if m.positions[v][0] > 0.5 {
-            uvs[v][0] += 1.0;
+    for (uv, p) in uvs.iter_mut().zip(&m.positions[..nv]) {
+        if p[0] > 0.5 {
+            uv[0] += 1.0;
         }
     }
     let right =

@@ -48,9 +48,9 @@ fn flat_seamed_grid() -> (Mesh, Vec<u32>) {
         weld.push(v as u32);
     }
     // The right side's chart is shifted as a whole.
-    for v in 0..nv {
-        if m.positions[v][0] > 0.5 {
-            uvs[v][0] += 1.0;
+    for (uv, p) in uvs.iter_mut().zip(&m.positions[..nv]) {
+        if p[0] > 0.5 {
+            uv[0] += 1.0;
         }
     }
     for fi in 0..m.faces.len() {

@@ -13,8 +13,8 @@
 //!    linear in the number of attributes, not quadratic).
 //! 3. Every render vertex (*wedge*) accumulates, from the faces that use it, the
 //!    area-weighted error of its attribute vector s at position p:
-//!    E(p, s) = Σ_f a_f Σ_j (g_fj·p + d_fj − s_j)²
-//!            = Q(p) − 2 Σ_j s_j (G_j·p + D_j) + α Σ_j s_j²,
+//!    E(p, s) = Σ_f a_f Σ_j (g_fj·p + d_fj − s_j)² =
+//!    Q(p) − 2 Σ_j s_j (G_j·p + D_j) + α Σ_j s_j²,
 //!    stored as a 3D quadric Q, one (G_j, D_j) per attribute component and α = Σ a_f.
 //! 4. For a fixed p the best attributes are s_j* = (G_j·p + D_j)/α; eliminating them
 //!    (Schur complement) leaves a quadric in p alone,
@@ -120,8 +120,8 @@ impl AttrSpace {
         }
         if self.uvs {
             if let Some(uv) = uvs {
-                for c in 0..2 {
-                    out[k] = uv[r][c] as f64 * self.scale[k];
+                for c in uv[r] {
+                    out[k] = c as f64 * self.scale[k];
                     k += 1;
                 }
             }
@@ -139,9 +139,31 @@ pub struct WedgeQuadrics {
     data: Vec<f64>,
 }
 
-/// A wedge record on the stack (merged wedges, evaluation).
+/// One wedge's record, or the sum of two (a merge being costed), read in place.
 #[derive(Debug, Clone, Copy)]
-pub struct Record([f64; MAX_STRIDE]);
+pub struct Record<'a> {
+    a: &'a [f64],
+    b: Option<&'a [f64]>,
+}
+
+impl Record<'_> {
+    #[inline]
+    fn at(&self, k: usize) -> f64 {
+        match self.b {
+            Some(b) => self.a[k] + b[k],
+            None => self.a[k],
+        }
+    }
+    #[inline]
+    fn quadric(&self) -> Quadric {
+        Quadric(std::array::from_fn(|k| self.at(k)))
+    }
+    #[inline]
+    fn gradient(&self, j: usize) -> [f64; 3] {
+        let o = 11 + 3 * j;
+        [self.at(o), self.at(o + 1), self.at(o + 2)]
+    }
+}
 
 impl WedgeQuadrics {
     /// Accumulates the wedge quadrics of `mesh`: render vertex `r` gets the faces
@@ -168,7 +190,7 @@ impl WedgeQuadrics {
             let (a11, a12, a22) = (dot(e1, e1), dot(e1, e2), dot(e2, e2));
             let det = a11 * a22 - a12 * a12;
             // Twice the area squared is det; degenerate faces carry no attribute field.
-            if !(det > 1e-14 * a11 * a22) {
+            if det.is_nan() || det <= 1e-14 * a11 * a22 {
                 continue;
             }
             let area = 0.5 * det.sqrt();
@@ -221,22 +243,20 @@ impl WedgeQuadrics {
 
     /// The record of wedge `r`.
     #[inline]
-    pub fn record(&self, r: u32) -> Record {
-        let mut out = Record([0.0; MAX_STRIDE]);
-        out.0[..self.stride].copy_from_slice(self.rec(r));
-        out
+    pub fn record(&self, r: u32) -> Record<'_> {
+        Record {
+            a: self.rec(r),
+            b: None,
+        }
     }
 
-    /// The sum of the records of the wedges in `rs`.
+    /// The sum of the records of wedges `r` and `t`.
     #[inline]
-    pub fn merged(&self, rs: &[u32]) -> Record {
-        let mut out = Record([0.0; MAX_STRIDE]);
-        for &r in rs {
-            for (x, y) in out.0[..self.stride].iter_mut().zip(self.rec(r)) {
-                *x += y;
-            }
+    pub fn merged(&self, r: u32, t: u32) -> Record<'_> {
+        Record {
+            a: self.rec(r),
+            b: Some(self.rec(t)),
         }
-        out
     }
 
     /// Adds the record of wedge `from` to wedge `to` (their collapse).
@@ -252,14 +272,16 @@ impl WedgeQuadrics {
     #[inline]
     pub fn add_eliminated(&self, rec: &Record, q: &mut Quadric) {
         let m = self.dims();
-        let r = &rec.0;
-        let mut e = Quadric(r[..10].try_into().expect("ten numbers"));
-        let alpha = r[10];
+        let mut e = rec.quadric();
+        let alpha = rec.at(10);
         if alpha > 0.0 {
             let inv = -1.0 / alpha;
             for j in 0..m {
-                let g = [r[11 + 3 * j], r[12 + 3 * j], r[13 + 3 * j]];
-                e.add_assign(&Quadric::from_plane(g, r[11 + 3 * m + j], inv));
+                e.add_assign(&Quadric::from_plane(
+                    rec.gradient(j),
+                    rec.at(11 + 3 * m + j),
+                    inv,
+                ));
             }
         }
         q.add_assign(&e);
@@ -269,12 +291,9 @@ impl WedgeQuadrics {
     #[inline]
     pub fn eval_fixed(&self, rec: &Record, p: [f64; 3], s: &[f64; MAX_DIMS]) -> f64 {
         let m = self.dims();
-        let r = &rec.0;
-        let q = Quadric(r[..10].try_into().expect("ten numbers"));
-        let mut e = q.eval(p) + r[10] * s[..m].iter().map(|x| x * x).sum::<f64>();
-        for j in 0..m {
-            let g = [r[11 + 3 * j], r[12 + 3 * j], r[13 + 3 * j]];
-            e -= 2.0 * s[j] * (dot(g, p) + r[11 + 3 * m + j]);
+        let mut e = rec.quadric().eval(p) + rec.at(10) * s[..m].iter().map(|x| x * x).sum::<f64>();
+        for (j, &sj) in s.iter().enumerate().take(m) {
+            e -= 2.0 * sj * (dot(rec.gradient(j), p) + rec.at(11 + 3 * m + j));
         }
         e.max(0.0)
     }
@@ -284,15 +303,13 @@ impl WedgeQuadrics {
     #[inline]
     pub fn optimum(&self, rec: &Record, p: [f64; 3]) -> Option<[f64; MAX_DIMS]> {
         let m = self.dims();
-        let r = &rec.0;
-        let alpha = r[10];
-        if !(alpha > 0.0) {
+        let alpha = rec.at(10);
+        if alpha.is_nan() || alpha <= 0.0 {
             return None;
         }
         let mut s = [0.0; MAX_DIMS];
         for (j, s) in s.iter_mut().enumerate().take(m) {
-            let g = [r[11 + 3 * j], r[12 + 3 * j], r[13 + 3 * j]];
-            *s = (dot(g, p) + r[11 + 3 * m + j]) / alpha;
+            *s = (dot(rec.gradient(j), p) + rec.at(11 + 3 * m + j)) / alpha;
         }
         s.iter().all(|x| x.is_finite()).then_some(s)
     }
@@ -354,7 +371,7 @@ mod tests {
         let sc = 2f64.sqrt() / 3.0;
         assert!((space.scale[0] - sc).abs() < 1e-15);
         let wq = WedgeQuadrics::new(&m, space, &pos, &m.faces, &[false]);
-        let rec = wq.merged(&[0, 1, 2]);
+        let rec = wq.record(0);
         // At (0.25, 0.5, 0.7) — off the plane, which the field ignores — the best UV is
         // (2·0.25 + 1, 3·0.5) = (1.5, 1.5), at zero eliminated cost.
         let p = [0.25, 0.5, 0.7];
@@ -363,9 +380,9 @@ mod tests {
         let mut q = Quadric::default();
         wq.add_eliminated(&rec, &mut q);
         assert!(q.eval(p) < 1e-12);
-        // A UV off by (0.3, 0) costs α·(0.3·sc)² with α = 3 · area = 1.5.
+        // A UV off by (0.3, 0) costs α·(0.3·sc)² with α = area = 0.5.
         let e = wq.eval_fixed(&rec, p, &[s[0] + 0.3 * sc, s[1], 0.0, 0.0, 0.0]);
-        assert!((e - 1.5 * (0.3 * sc).powi(2)).abs() < 1e-12, "{e}");
+        assert!((e - 0.5 * (0.3 * sc).powi(2)).abs() < 1e-12, "{e}");
     }
 
     #[test]
@@ -384,7 +401,7 @@ mod tests {
         let sc = space.scale[0];
         let welded = [[0, 1, 2], [0, 1, 2]];
         let wq = WedgeQuadrics::new(&m, space, &pos, &welded, &[false, false]);
-        let rec = wq.merged(&[0, 3]);
+        let rec = wq.merged(0, 3);
         let mut q = Quadric::default();
         wq.add_eliminated(&rec, &mut q);
         let want = 2.0 * 0.5 * (0.5 * sc).powi(2);

@@ -58,6 +58,11 @@ pub struct Simplifier<'m> {
     /// Attribute quadrics of the render vertices (`None`: geometry-only costs, the
     /// attributes are interpolated along collapses).
     attr: Option<WedgeQuadrics>,
+    /// With attribute quadrics on a mesh with seams: for every weld id, its only
+    /// render copy, or `u32::MAX` when it has several (a seam vertex). A collapse
+    /// maps the removed vertex's copies onto the survivor's, so a vertex with one
+    /// copy keeps one.
+    single_wedge: Vec<u32>,
     live: usize,
     frozen_live: usize,
     target: usize,
@@ -153,6 +158,20 @@ impl<'m> Simplifier<'m> {
             .collect();
         let attr = AttrSpace::new(mesh, opts.normal_weight, opts.uv_weight)
             .map(|space| WedgeQuadrics::new(mesh, space, &pos, &faces, &inert));
+        let mut single_wedge = Vec::new();
+        if attr.is_some() && !mesh.weld.is_empty() {
+            single_wedge = vec![u32::MAX - 1; n];
+            for (t, c) in faces.iter().zip(&mesh.faces) {
+                for k in 0..3 {
+                    let s = &mut single_wedge[t[k] as usize];
+                    if *s == u32::MAX - 1 {
+                        *s = c[k];
+                    } else if *s != c[k] {
+                        *s = u32::MAX;
+                    }
+                }
+            }
+        }
         let mut quad = vec![Quadric::default(); n];
         let mut flags = vec![0u8; n];
         let mut fnormal = vec![[0.0f64; 3]; nf];
@@ -259,6 +278,7 @@ impl<'m> Simplifier<'m> {
             normals: mesh.normals.clone(),
             uvs: mesh.uvs.clone(),
             attr,
+            single_wedge,
             live: nf,
             frozen_live,
             target: nf,
@@ -362,6 +382,11 @@ impl<'m> Simplifier<'m> {
             gr.push((a, b));
             return gr;
         }
+        let (sa, sb) = (self.single_wedge[a as usize], self.single_wedge[b as usize]);
+        if sa < u32::MAX - 1 && sb < u32::MAX - 1 {
+            gr.push((sa, sb));
+            return gr;
+        }
         // Pairs first (faces on the edge), so unpaired copies are recognised.
         let mut single = [u32::MAX; MAX_GROUPS];
         let mut ns = 0;
@@ -401,10 +426,10 @@ impl<'m> Simplifier<'m> {
 
     /// The merged attribute record of a wedge group.
     #[inline]
-    fn group_record(wq: &WedgeQuadrics, ra: u32, rb: u32) -> Record {
+    fn group_record(wq: &WedgeQuadrics, ra: u32, rb: u32) -> Record<'_> {
         match (ra, rb) {
             (u32::MAX, r) | (r, u32::MAX) => wq.record(r),
-            _ => wq.merged(&[ra, rb]),
+            _ => wq.merged(ra, rb),
         }
     }
 
@@ -958,9 +983,15 @@ impl<'m> Simplifier<'m> {
         }
         let mut wedges = std::mem::take(&mut self.wedges);
         wedges.clear();
+        let single = match self.single_wedge.get(u as usize) {
+            None => Some(u),
+            Some(&r) if r < u32::MAX - 1 => Some(r),
+            _ => None,
+        };
+        wedges.extend(single);
         for &f in self.conn.vertex_faces(u) {
             let fi = f as usize;
-            if self.conn.alive[fi] {
+            if single.is_none() && self.conn.alive[fi] {
                 let (_, r) = self.corners_of(fi, u32::MAX, u);
                 if !wedges.contains(&r) {
                     wedges.push(r);

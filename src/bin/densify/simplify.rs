@@ -1,5 +1,6 @@
 //! `densify simplify MESH --faces N | --ratio R [--lock-vertices FILE | --detector NAME]
-//! [--ring auto|0..4] [--strict-freeze] -o OUT [--json]`.
+//! [--ring auto|0..4] [--strict-freeze] [--normal-weight W] [--uv-weight W] -o OUT
+//! [--json]`.
 
 use densify::detect;
 use densify::mesh::{frozen_faces, io, Topology};
@@ -42,6 +43,14 @@ pub struct Args {
     /// collapse onto the frozen border, which stays in place).
     #[arg(long)]
     strict_freeze: bool,
+    /// Weight of normal errors in the costs (0: geometry only, normals interpolated).
+    /// A unit normal change costs like this many bounding-box diagonals of distance.
+    #[arg(long, default_value_t = densify::simplify::DEFAULT_NORMAL_WEIGHT)]
+    normal_weight: f64,
+    /// Weight of UV errors in the costs (0: geometry only, UVs interpolated). A change
+    /// of the whole UV extent costs like this many bounding-box diagonals.
+    #[arg(long, default_value_t = densify::simplify::DEFAULT_UV_WEIGHT)]
+    uv_weight: f64,
     /// Output mesh; the format follows the extension.
     #[arg(short, long)]
     output: PathBuf,
@@ -97,7 +106,9 @@ fn read_vertices(path: &Path) -> Result<Vec<u32>> {
 pub fn run(args: Args) -> Result<()> {
     let mesh = io::read(&args.mesh)?;
     let nf = mesh.faces.len();
-    let mut opts = SimplifyOptions::default().strict_freeze(args.strict_freeze);
+    let mut opts = SimplifyOptions::default()
+        .strict_freeze(args.strict_freeze)
+        .attribute_weights(args.normal_weight, args.uv_weight);
     opts = match (args.faces, args.ratio) {
         (Some(n), _) => opts.faces(n),
         (None, Some(r)) if r > 0.0 && r <= 1.0 => opts.ratio(r),

@@ -205,3 +205,13 @@ fn sphere_with_normals_keeps_them_close_to_the_true_normals() {
         }
     }
 }
+
+#[test]
+fn bad_weights_are_refused_with_their_name() {
+    let m = bumpy_with_attributes(4);
+    for (n, uv, name) in [(-1.0, 0.0, "normal"), (0.0, f64::NAN, "uv")] {
+        let opts = SimplifyOptions::default().attribute_weights(n, uv);
+        let e = simplify(&m, &[], &opts).unwrap_err().to_string();
+        assert!(e.contains(&format!("{name} weight")), "{e}");
+    }
+}

@@ -155,6 +155,9 @@ impl<'m> Simplifier<'m> {
                 "boundary weight must be finite and non-negative",
             ));
         }
+        if !(opts.seam_weight >= 0.0 && opts.seam_weight.is_finite()) {
+            return Err(Error::input("seam weight must be finite and non-negative"));
+        }
         for (name, w) in [("normal", opts.normal_weight), ("uv", opts.uv_weight)] {
             if !(w >= 0.0 && w.is_finite()) {
                 return Err(Error::input(format!(
@@ -222,11 +225,11 @@ impl<'m> Simplifier<'m> {
             }
         }
         // Constraint planes through an edge, perpendicular to face f.
-        let constrain = |quad: &mut Vec<Quadric>, a: u32, b: u32, f: usize| {
+        let constrain = |quad: &mut Vec<Quadric>, a: u32, b: u32, f: usize, weight: f64| {
             let (pa, pb) = (pos[a as usize], pos[b as usize]);
             let e = sub(pb, pa);
             if let Some(m) = unit(cross(e, fnormal[f])) {
-                let w = opts.boundary_weight * dot(e, e);
+                let w = weight * dot(e, e);
                 let q = Quadric::from_plane(m, -dot(m, pa), w);
                 quad[a as usize].add_assign(&q);
                 quad[b as usize].add_assign(&q);
@@ -240,7 +243,7 @@ impl<'m> Simplifier<'m> {
             }
             flags[a as usize] |= BOUNDARY;
             flags[b as usize] |= BOUNDARY;
-            constrain(&mut quad, a, b, f);
+            constrain(&mut quad, a, b, f, opts.boundary_weight);
         }
         let seams = !mesh.weld.is_empty() || mesh.face_groups.is_some();
         if seams {
@@ -256,8 +259,8 @@ impl<'m> Simplifier<'m> {
                 let (f, g) = (ef[0] as usize, ef[1] as usize);
                 let group_differs = mesh.face_groups.as_ref().is_some_and(|gr| gr[f] != gr[g]);
                 if group_differs || corner(f, a) != corner(g, a) || corner(f, b) != corner(g, b) {
-                    constrain(&mut quad, a, b, f);
-                    constrain(&mut quad, a, b, g);
+                    constrain(&mut quad, a, b, f, opts.seam_weight);
+                    constrain(&mut quad, a, b, g, opts.seam_weight);
                 }
             }
         }

@@ -117,6 +117,7 @@ pub(crate) fn to_options(
         boundary_weight: o.boundary_weight,
         seam_weight: o.seam_weight,
         min_normal_cos: o.min_normal_cos,
+        ..SimplifyOptions::default()
     })
 }
 

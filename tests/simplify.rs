@@ -405,3 +405,23 @@ fn same_result_on_one_and_two_threads() {
     assert!(one.1.is_empty());
     assert_eq!(one, two);
 }
+
+/// A caller's topology gives the same simplification; one of another mesh is refused.
+#[test]
+fn simplifier_with_a_given_topology() {
+    let m = torus(24, 12, 0.3);
+    let topo = Topology::build(&m).unwrap();
+    let opts = SimplifyOptions::default().faces(100);
+    let mut a = Simplifier::new(&m, &[], &opts).unwrap();
+    let mut b = Simplifier::with_topology(&m, &topo, &[], &opts).unwrap();
+    a.run_to(100, &mut |_| true).unwrap();
+    b.run_to(100, &mut |_| true).unwrap();
+    let (a, b) = (a.snapshot(), b.snapshot());
+    assert_eq!(a.mesh.positions, b.mesh.positions);
+    assert_eq!(a.mesh.faces, b.mesh.faces);
+    let other = Topology::build(&sphere(2)).unwrap();
+    let err = Simplifier::with_topology(&m, &other, &[], &opts)
+        .err()
+        .expect("refused");
+    assert!(err.to_string().contains("topology of a mesh with"), "{err}");
+}

@@ -326,7 +326,7 @@ pub fn build(
         .iter()
         .map(|&r| r < specs[0].ring as u32)
         .collect();
-    let mut simp = Simplifier::new(mesh, &frozen0, &opts.simplify)?;
+    let mut simp = Simplifier::with_topology(mesh, &topo, &frozen0, &opts.simplify)?;
     let total_collapse = (input_faces - specs.last().unwrap().faces.min(input_faces)).max(1) as f64;
     // Per level: the Metro result and its seconds, filled in by the background task.
     type Measured = Mutex<Option<(Result<MetroReport>, f64)>>;

@@ -119,7 +119,7 @@ pub fn sample_mesh(name: &str, mesh: &Mesh, opts: &CurveOptions) -> Result<Sampl
     let mut point_rings = Vec::new();
     for &n in rings.iter().rev() {
         let frozen: Vec<bool> = face_ring.iter().map(|&r| r < n as u32).collect();
-        let mut simp = Simplifier::new(mesh, &frozen, &opts.simplify)?;
+        let mut simp = Simplifier::with_topology(mesh, &topo, &frozen, &opts.simplify)?;
         for &f in grid.iter().rev().filter(|&&f| ring_for(f) == n) {
             simp.run_to(f, &mut |_| true)?;
             let snap = simp.snapshot();

@@ -142,6 +142,36 @@ impl<'m> Simplifier<'m> {
     /// Prepares `mesh` for simplification with the faces flagged in `frozen_faces`
     /// (one flag per face, or empty for none) kept unchanged.
     pub fn new(mesh: &'m Mesh, frozen_faces: &[bool], opts: &SimplifyOptions) -> Result<Self> {
+        Self::setup(mesh, None, frozen_faces, opts)
+    }
+
+    /// [`Simplifier::new`] reusing the caller's `Topology::build(mesh)` instead of
+    /// building it again. A topology of another mesh is refused when its vertex or face
+    /// count differs; one of the same size gives meaningless (but safe) results.
+    pub fn with_topology(
+        mesh: &'m Mesh,
+        topo: &Topology,
+        frozen_faces: &[bool],
+        opts: &SimplifyOptions,
+    ) -> Result<Self> {
+        if topo.faces.len() != mesh.faces.len() || topo.vertex_count() != mesh.positions.len() {
+            return Err(Error::input(format!(
+                "topology of a mesh with {} vertices and {} faces given for one with {} and {}",
+                topo.vertex_count(),
+                topo.faces.len(),
+                mesh.positions.len(),
+                mesh.faces.len()
+            )));
+        }
+        Self::setup(mesh, Some(topo), frozen_faces, opts)
+    }
+
+    fn setup(
+        mesh: &'m Mesh,
+        given: Option<&Topology>,
+        frozen_faces: &[bool],
+        opts: &SimplifyOptions,
+    ) -> Result<Self> {
         let nf = mesh.faces.len();
         if !frozen_faces.is_empty() && frozen_faces.len() != nf {
             return Err(Error::input(format!(
@@ -176,7 +206,11 @@ impl<'m> Simplifier<'m> {
         if let Some(f) = first_fatal(mesh) {
             return Err(Error::input(format!("cannot simplify this mesh: {f}")));
         }
-        let mut topo = Topology::build(mesh)?;
+        let mut owned = None;
+        let topo: &Topology = match given {
+            Some(t) => t,
+            None => owned.insert(Topology::build(mesh)?),
+        };
         let n = mesh.positions.len();
         let weld = mesh.weld_ids();
         let faces = topo.faces.clone();
@@ -289,10 +323,10 @@ impl<'m> Simplifier<'m> {
             }
         }
         let frozen_live = frozen_face.iter().filter(|&&x| x).count();
-        // Only the edge list is needed from here on; free the rest before the big
-        // allocations (peak memory).
-        let edges = std::mem::take(&mut topo.edges);
-        drop(topo);
+        // Only the edge list is needed from here on; free the rest (when it is ours)
+        // before the big allocations (peak memory).
+        let edges = topo.edges.clone();
+        drop(owned);
         // Corners (render vertices) are tracked only when they differ from weld ids.
         let corners = if mesh.weld.is_empty() {
             Vec::new()

@@ -694,10 +694,23 @@ typedef struct densify_simplify_options {
     void *progress_user_data;
     /**
      * Weight of seam constraint planes (UV, normal or material discontinuities),
-     * times the squared edge length. Default: 1000 (QSlim). Last field: a caller whose
-     * `size` ends before it gets the default.
+     * times the squared edge length. Default: 1000 (QSlim). This and the
+     * following fields were appended later: a caller whose `size` ends before a field
+     * gets its default.
      */
     double seam_weight;
+    /**
+     * Weight of the normal error in the attribute-aware costs: a unit change of a
+     * normal (about 57°) costs as much as a geometric deviation of this many
+     * bounding-box diagonals; 0 interpolates normals instead. Default: 0.001.
+     */
+    double normal_weight;
+    /**
+     * Weight of the UV error: a change of the whole UV extent costs as much as a
+     * geometric deviation of this many bounding-box diagonals; 0 interpolates UVs
+     * instead. Default: 0.01.
+     */
+    double uv_weight;
 } densify_simplify_options;
 
 /**

@@ -37,9 +37,18 @@ pub struct densify_simplify_options {
     /// Passed to `progress`. Default: NULL.
     pub progress_user_data: *mut c_void,
     /// Weight of seam constraint planes (UV, normal or material discontinuities),
-    /// times the squared edge length. Default: 1000 (QSlim). Last field: a caller whose
-    /// `size` ends before it gets the default.
+    /// times the squared edge length. Default: 1000 (QSlim). This and the
+    /// following fields were appended later: a caller whose `size` ends before a field
+    /// gets its default.
     pub seam_weight: f64,
+    /// Weight of the normal error in the attribute-aware costs: a unit change of a
+    /// normal (about 57°) costs as much as a geometric deviation of this many
+    /// bounding-box diagonals; 0 interpolates normals instead. Default: 0.001.
+    pub normal_weight: f64,
+    /// Weight of the UV error: a change of the whole UV extent costs as much as a
+    /// geometric deviation of this many bounding-box diagonals; 0 interpolates UVs
+    /// instead. Default: 0.01.
+    pub uv_weight: f64,
 }
 
 // SAFETY: repr(C), `size: usize` first; integers, doubles, a C bool, a nullable
@@ -58,6 +67,8 @@ unsafe impl Versioned for densify_simplify_options {
             progress: None,
             progress_user_data: std::ptr::null_mut(),
             seam_weight: d.seam_weight,
+            normal_weight: d.normal_weight,
+            uv_weight: d.uv_weight,
         }
     }
 }
@@ -94,11 +105,14 @@ pub(crate) fn to_options(
             o.boundary_weight
         )));
     }
-    if !(o.seam_weight.is_finite() && o.seam_weight >= 0.0) {
-        return Err(Failure::arg(format!(
-            "`seam_weight` is {}; it must be >= 0",
-            o.seam_weight
-        )));
+    for (name, w) in [
+        ("seam_weight", o.seam_weight),
+        ("normal_weight", o.normal_weight),
+        ("uv_weight", o.uv_weight),
+    ] {
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(Failure::arg(format!("`{name}` is {w}; it must be >= 0")));
+        }
     }
     if !(o.min_normal_cos.is_finite() && (-1.0..=1.0).contains(&o.min_normal_cos)) {
         return Err(Failure::arg(format!(
@@ -117,7 +131,8 @@ pub(crate) fn to_options(
         boundary_weight: o.boundary_weight,
         seam_weight: o.seam_weight,
         min_normal_cos: o.min_normal_cos,
-        ..SimplifyOptions::default()
+        normal_weight: o.normal_weight,
+        uv_weight: o.uv_weight,
     })
 }
 

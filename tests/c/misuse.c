@@ -521,6 +521,10 @@ static void test_simplify_and_metro(void) {
     o.seam_weight = -1;
     CHECK_FAIL(densify_simplify(m, NULL, &o, &s), DENSIFY_ERROR_INVALID_ARGUMENT, "seam_weight");
     o = densify_simplify_options_default();
+    CHECK(o.normal_weight == 0.001 && o.uv_weight == 0.01);
+    o.uv_weight = NAN;
+    CHECK_FAIL(densify_simplify(m, NULL, &o, &s), DENSIFY_ERROR_INVALID_ARGUMENT, "uv_weight");
+    o = densify_simplify_options_default();
     /* a caller built against the header without `seam_weight` (smaller size) */
     o.size = offsetof(densify_simplify_options, seam_weight);
     o.seam_weight = -1; /* not read */

@@ -145,6 +145,8 @@ class SimplifyOptions(ctypes.Structure):
         ("progress", PROGRESS_FN),
         ("progress_user_data", ctypes.c_void_p),
         ("seam_weight", ctypes.c_double),
+        ("normal_weight", ctypes.c_double),
+        ("uv_weight", ctypes.c_double),
     ]
 
 

@@ -108,21 +108,27 @@ impl Queue {
         self.heap[i] = s;
     }
 
+    /// The smallest child of slot `i`, if it has children.
+    #[inline]
+    fn min_child(&self, i: usize) -> Option<usize> {
+        let n = self.heap.len();
+        let c0 = D * i + 1;
+        if c0 >= n {
+            return None;
+        }
+        let mut best = c0;
+        for c in c0 + 1..(c0 + D).min(n) {
+            if self.heap[c] < self.heap[best] {
+                best = c;
+            }
+        }
+        Some(best)
+    }
+
     #[inline]
     fn sift_down(&mut self, mut i: usize) {
-        let n = self.heap.len();
         let s = self.heap[i];
-        loop {
-            let c0 = D * i + 1;
-            if c0 >= n {
-                break;
-            }
-            let mut best = c0;
-            for c in c0 + 1..(c0 + D).min(n) {
-                if self.heap[c] < self.heap[best] {
-                    best = c;
-                }
-            }
+        while let Some(best) = self.min_child(i) {
             if self.heap[best] >= s {
                 break;
             }
@@ -152,23 +158,12 @@ impl Queue {
     /// since it usually belongs near the bottom.
     pub fn pop(&mut self) -> Option<Entry> {
         let last = self.heap.pop()?;
-        let n = self.heap.len();
-        if n == 0 {
+        if self.heap.is_empty() {
             return Some(entry_of(last));
         }
         let top = self.heap[0];
         let mut i = 0;
-        loop {
-            let c0 = D * i + 1;
-            if c0 >= n {
-                break;
-            }
-            let mut best = c0;
-            for c in c0 + 1..(c0 + D).min(n) {
-                if self.heap[c] < self.heap[best] {
-                    best = c;
-                }
-            }
+        while let Some(best) = self.min_child(i) {
             self.heap[i] = self.heap[best];
             i = best;
         }

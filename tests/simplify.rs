@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{cube, grid, sphere, torus, Rng};
+use common::{cube, cut_uv_seam, grid, sphere, torus, Rng};
 use densify::mesh::{frozen_faces, Topology};
 use densify::simplify::{check::check_result, simplify, Simplifier, SimplifyOptions};
 use densify::{Error, Mesh};
@@ -289,39 +289,10 @@ fn uv_seam_stays_intact() {
     let n = 8;
     let mut m = grid(n, |x, y| 0.15 * (5.0 * x).sin() * (4.0 * y).cos());
     let nv = m.positions.len();
-    let mut uvs: Vec<[f32; 2]> = m.positions.iter().map(|p| [p[0], p[1]]).collect();
-    let mut weld: Vec<u32> = (0..nv as u32).collect();
-    let mut copy = vec![u32::MAX; nv];
-    for j in 0..=n {
-        let v = j * (n + 1) + n / 2;
-        copy[v] = m.positions.len() as u32;
-        m.positions.push(m.positions[v]);
-        uvs.push([uvs[v][0] + 1.0, uvs[v][1]]);
-        weld.push(v as u32);
-    }
-    // The right half is one chart, shifted as a whole (its faces' UV field is linear).
-    for (uv, p) in uvs.iter_mut().zip(&m.positions[..nv]) {
-        if p[0] > 0.5 {
-            uv[0] += 1.0;
-        }
-    }
+    let uvs: Vec<[f32; 2]> = m.positions.iter().map(|p| [p[0], p[1]]).collect();
+    let copy = cut_uv_seam(&mut m, n, uvs);
     let right =
         |m: &Mesh, f: &[u32; 3]| f.iter().map(|&v| m.positions[v as usize][0]).sum::<f32>() > 1.5;
-    for fi in 0..m.faces.len() {
-        let f = m.faces[fi];
-        if right(&m, &f) {
-            m.faces[fi] = f.map(|v| {
-                if copy[v as usize] != u32::MAX {
-                    copy[v as usize]
-                } else {
-                    v
-                }
-            });
-        }
-    }
-    m.uvs = Some(uvs);
-    m.weld = weld;
-    m.file_vertex_count = nv;
     // Interpolated attributes (weights 0) keep the seam's u exactly; attribute
     // quadrics fit each copy's u to its side's planar UV fields, which on this bumpy
     // surface are off by (distance to a face plane) × (its slope), here up to 0.6 %.

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{grid, sphere, Rng};
+use common::{cut_uv_seam, grid, sphere, Rng};
 use densify::mesh::{frozen_faces, Topology};
 use densify::simplify::{check::check_result, simplify, SimplifyOptions};
 use densify::Mesh;
@@ -32,43 +32,12 @@ fn flat_seamed_grid() -> (Mesh, Vec<u32>) {
             p[1] += h * (rng.unit() as f32 - 0.5);
         }
     }
-    let nv = m.positions.len();
-    let mut uvs: Vec<[f32; 2]> = m
+    let uvs: Vec<[f32; 2]> = m
         .positions
         .iter()
         .map(|&p| field(p).map(|c| c as f32))
         .collect();
-    let mut weld: Vec<u32> = (0..nv as u32).collect();
-    let mut copy = vec![u32::MAX; nv];
-    for j in 0..=n {
-        let v = j * (n + 1) + n / 2;
-        copy[v] = m.positions.len() as u32;
-        m.positions.push(m.positions[v]);
-        uvs.push([uvs[v][0] + 1.0, uvs[v][1]]);
-        weld.push(v as u32);
-    }
-    // The right side's chart is shifted as a whole.
-    for (uv, p) in uvs.iter_mut().zip(&m.positions[..nv]) {
-        if p[0] > 0.5 {
-            uv[0] += 1.0;
-        }
-    }
-    for fi in 0..m.faces.len() {
-        let f = m.faces[fi];
-        let right = f.iter().map(|&v| m.positions[v as usize][0]).sum::<f32>() > 1.5;
-        if right {
-            m.faces[fi] = f.map(|v| {
-                if copy[v as usize] != u32::MAX {
-                    copy[v as usize]
-                } else {
-                    v
-                }
-            });
-        }
-    }
-    m.uvs = Some(uvs);
-    m.weld = weld;
-    m.file_vertex_count = nv;
+    let copy = cut_uv_seam(&mut m, n, uvs);
     (m, copy)
 }
 

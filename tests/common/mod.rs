@@ -110,3 +110,45 @@ impl Rng {
 pub fn sphere(k: usize) -> Mesh {
     densify::mesh::shapes::icosphere(k as u32, 1.0)
 }
+
+/// Cuts a UV seam along the column x = ½ of an n×n [`grid`] (positions possibly
+/// moved, but that column kept at x = ½): the faces right of it get copies of the seam
+/// vertices (appended, welded to the originals), and the right half's chart is shifted
+/// by 1 in u as a whole, so each side's UV field stays as `uvs` gave it. `uvs` has one
+/// entry per grid vertex. Sets the mesh's UVs, weld table and file vertex count, and
+/// returns for every grid vertex its seam copy (`u32::MAX` off the seam).
+pub fn cut_uv_seam(m: &mut Mesh, n: usize, mut uvs: Vec<[f32; 2]>) -> Vec<u32> {
+    let nv = m.positions.len();
+    assert_eq!(uvs.len(), nv);
+    let mut weld: Vec<u32> = (0..nv as u32).collect();
+    let mut copy = vec![u32::MAX; nv];
+    for j in 0..=n {
+        let v = j * (n + 1) + n / 2;
+        copy[v] = m.positions.len() as u32;
+        m.positions.push(m.positions[v]);
+        uvs.push([uvs[v][0] + 1.0, uvs[v][1]]);
+        weld.push(v as u32);
+    }
+    for (uv, p) in uvs.iter_mut().zip(&m.positions[..nv]) {
+        if p[0] > 0.5 {
+            uv[0] += 1.0;
+        }
+    }
+    for fi in 0..m.faces.len() {
+        let f = m.faces[fi];
+        let right = f.iter().map(|&v| m.positions[v as usize][0]).sum::<f32>() > 1.5;
+        if right {
+            m.faces[fi] = f.map(|v| {
+                if copy[v as usize] != u32::MAX {
+                    copy[v as usize]
+                } else {
+                    v
+                }
+            });
+        }
+    }
+    m.uvs = Some(uvs);
+    m.weld = weld;
+    m.file_vertex_count = nv;
+    copy
+}

@@ -323,9 +323,8 @@ impl<'m> Simplifier<'m> {
             }
         }
         let frozen_live = frozen_face.iter().filter(|&&x| x).count();
-        // Only the edge list is needed from here on; free the rest (when it is ours)
-        // before the big allocations (peak memory).
-        let edges = topo.edges.clone();
+        // The topology is not needed from here on; free it (when it is ours) before the
+        // big allocations (peak memory).
         drop(owned);
         // Corners (render vertices) are tracked only when they differ from weld ids.
         let corners = if mesh.weld.is_empty() {
@@ -368,21 +367,7 @@ impl<'m> Simplifier<'m> {
             killed: Vec::new(),
             wedges: Vec::new(),
         };
-        // Initial plans are independent pure functions of the state: computed in
-        // parallel, collected in edge order, so the queue is the same on any thread
-        // count.
-        let entries: Vec<Entry> = {
-            use rayon::prelude::*;
-            let s = &s;
-            edges
-                .par_iter()
-                .with_min_len(4096)
-                .filter_map(|&[a, b]| s.plan(a, b).map(|p| Entry { cost: p.cost, a, b }))
-                .collect()
-        };
-        drop(edges);
-        let queue = Queue::build(entries);
-        s.queue = queue;
+        s.requeue_all();
         Ok(s)
     }
 
@@ -579,8 +564,11 @@ impl<'m> Simplifier<'m> {
         self.flags[b as usize] |= REFUSED;
     }
 
-    /// Gives the refused collapses at `v` another chance (its neighbourhood changed).
-    fn requeue_refused(&mut self, v: u32) {
+    /// Empties the list of refused collapses at `v`, marking each done (so the other
+    /// end's list skips it), and with `requeue` gives those whose edge still exists
+    /// another chance (`v`'s neighbourhood changed). Without, they are dropped: the
+    /// caller queues all of `v`'s edges itself.
+    fn release_refused(&mut self, v: u32, requeue: bool) {
         self.flags[v as usize] &= !REFUSED;
         let mut r = std::mem::replace(&mut self.refused_at[v as usize], NIL);
         while r != NIL {
@@ -592,24 +580,16 @@ impl<'m> Simplifier<'m> {
             }
             self.refusals[id as usize].done = true;
             let removed = (self.flags[x.a as usize] | self.flags[x.b as usize]) & REMOVED != 0;
-            if !removed && self.adjacent(x.a, x.b) {
+            if requeue && !removed && self.adjacent(x.a, x.b) {
                 self.queue_edge(x.a, x.b);
             }
         }
     }
 
-    /// Drops the refused collapses at `v` (they are about to be queued anyway).
-    fn forget_refused(&mut self, v: u32) {
-        self.flags[v as usize] &= !REFUSED;
-        let mut r = std::mem::replace(&mut self.refused_at[v as usize], NIL);
-        while r != NIL {
-            let x = &mut self.refusals[r as usize];
-            x.done = true;
-            r = if x.a == v { x.next_a } else { x.next_b };
-        }
-    }
-
-    /// Re-plans every edge from scratch (all entries current, no refusals kept).
+    /// Plans every edge from scratch (all entries current, no refusals kept): the
+    /// initial queue and the second stage. The plans are independent pure functions
+    /// of the state, computed in parallel and collected in edge order, so the queue is
+    /// the same on any thread count.
     fn requeue_all(&mut self) {
         self.last = None;
         self.refusals.clear();
@@ -758,7 +738,7 @@ impl<'m> Simplifier<'m> {
             if !freed[v as usize] {
                 continue;
             }
-            self.forget_refused(v);
+            self.release_refused(v, false);
             self.collect_neighbours(v);
             for i in 0..self.nbrs.len() {
                 let x = self.nbrs[i];
@@ -1067,7 +1047,7 @@ impl<'m> Simplifier<'m> {
             let f = self.conn.vertex_faces(u)[i] as usize;
             for x in self.conn.faces[f] {
                 if self.flags[x as usize] & REFUSED != 0 {
-                    self.requeue_refused(x);
+                    self.release_refused(x, true);
                 }
             }
         }

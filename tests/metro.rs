@@ -293,27 +293,16 @@ fn stratified_samples_estimate_the_area_averages() {
         assert_eq!(one_each.iter().filter(|q| inside(q)).count(), 1, "{f:?}");
     }
     // Different seeds give different sample sets; the same seed the same one.
-    let s1 = sample_points_with(
-        &a,
-        500,
-        stratified(0, 0).sampling,
-        FaceSampling::Stratified { seed: 1 },
-    )
-    .unwrap();
-    let s1b = sample_points_with(
-        &a,
-        500,
-        stratified(0, 0).sampling,
-        FaceSampling::Stratified { seed: 1 },
-    )
-    .unwrap();
-    let s2 = sample_points_with(
-        &a,
-        500,
-        stratified(0, 0).sampling,
-        FaceSampling::Stratified { seed: 2 },
-    )
-    .unwrap();
+    let draw = |seed| {
+        sample_points_with(
+            &a,
+            500,
+            stratified(0, 0).sampling,
+            FaceSampling::Stratified { seed },
+        )
+        .unwrap()
+    };
+    let (s1, s1b, s2) = (draw(1), draw(1), draw(2));
     assert_eq!(s1, s1b);
     assert_ne!(s1, s2);
     // Every sample lies on A: in z = 0, inside the triangle.

@@ -73,19 +73,38 @@ pub fn not_after(x: &Entry, y: &Entry) -> bool {
 /// Arity of the heap: 4 children per node (shallower than binary).
 const D: usize = 4;
 
+/// Slots before the root, so that the four children of a node fill one cache line.
+const PAD: usize = D - 1;
+
+/// Never a key: `a < b` in every entry, so the low 64 bits are never all ones. Fills
+/// the unused slots, so the smallest of a node's children needs no bounds test.
+const EMPTY: u128 = u128::MAX;
+
+/// Four keys in one 64-byte cache line.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+struct Line([u128; D]);
+
 /// Min-heap of [`Entry`] ordered by cost, then by the endpoint pair.
+///
+/// Layout: node `i` lives in slot `i + PAD` of an array of 64-byte lines, so the
+/// children `D·i + 1 ..= D·i + D` of node `i` are exactly line `i + 1`: every level a
+/// pop walks down touches one cache line. Slots past the last entry hold [`EMPTY`].
 #[derive(Debug, Default)]
 pub struct Queue {
-    heap: Vec<u128>,
+    lines: Vec<Line>,
+    len: usize,
 }
 
 impl Queue {
     /// A queue built in O(n) from the given entries.
     pub fn build(v: impl IntoIterator<Item = Entry>) -> Queue {
-        let mut q = Queue {
-            heap: v.into_iter().map(|e| key_of(&e)).collect(),
-        };
-        let n = q.heap.len();
+        let mut q = Queue::default();
+        for e in v {
+            q.put(q.len, key_of(&e));
+            q.len += 1;
+        }
+        let n = q.len;
         if n > 1 {
             for i in (0..=(n - 2) / D).rev() {
                 q.sift_down(i);
@@ -95,61 +114,79 @@ impl Queue {
     }
 
     #[inline]
-    fn sift_up(&mut self, mut i: usize) {
-        let s = self.heap[i];
-        while i > 0 {
-            let p = (i - 1) / D;
-            if s >= self.heap[p] {
-                break;
-            }
-            self.heap[i] = self.heap[p];
-            i = p;
-        }
-        self.heap[i] = s;
+    fn get(&self, i: usize) -> u128 {
+        let s = i + PAD;
+        self.lines[s / D].0[s % D]
     }
 
-    /// The smallest child of slot `i`, if it has children.
+    /// Writes slot `i`, growing the array by a line of [`EMPTY`] when needed.
     #[inline]
-    fn min_child(&self, i: usize) -> Option<usize> {
-        let n = self.heap.len();
-        let c0 = D * i + 1;
-        if c0 >= n {
+    fn put(&mut self, i: usize, k: u128) {
+        let s = i + PAD;
+        if s / D == self.lines.len() {
+            self.lines.push(Line([EMPTY; D]));
+        }
+        self.lines[s / D].0[s % D] = k;
+    }
+
+    #[inline]
+    fn sift_up(&mut self, mut i: usize) {
+        let s = self.get(i);
+        while i > 0 {
+            let p = (i - 1) / D;
+            let kp = self.get(p);
+            if s >= kp {
+                break;
+            }
+            self.put(i, kp);
+            i = p;
+        }
+        self.put(i, s);
+    }
+
+    /// The smallest child of node `i` and its key, if it has children.
+    #[inline]
+    fn min_child(&self, i: usize) -> Option<(usize, u128)> {
+        if D * i + 1 >= self.len {
             return None;
         }
-        let mut best = c0;
-        for c in c0 + 1..(c0 + D).min(n) {
-            if self.heap[c] < self.heap[best] {
-                best = c;
+        let c = &self.lines[i + 1].0;
+        let (mut best, mut k) = (0, c[0]);
+        for (j, &x) in c.iter().enumerate().skip(1) {
+            if x < k {
+                best = j;
+                k = x;
             }
         }
-        Some(best)
+        Some((D * i + 1 + best, k))
     }
 
     #[inline]
     fn sift_down(&mut self, mut i: usize) {
-        let s = self.heap[i];
-        while let Some(best) = self.min_child(i) {
-            if self.heap[best] >= s {
+        let s = self.get(i);
+        while let Some((best, k)) = self.min_child(i) {
+            if k >= s {
                 break;
             }
-            self.heap[i] = self.heap[best];
+            self.put(i, k);
             i = best;
         }
-        self.heap[i] = s;
+        self.put(i, s);
     }
 
     /// Adds an entry.
     #[inline]
     pub fn push(&mut self, e: Entry) {
-        self.heap.push(key_of(&e));
-        let i = self.heap.len() - 1;
+        let i = self.len;
+        self.put(i, key_of(&e));
+        self.len += 1;
         self.sift_up(i);
     }
 
     /// The cheapest entry, if any.
     #[inline]
     pub fn peek(&self) -> Option<Entry> {
-        self.heap.first().map(|&k| entry_of(k))
+        (self.len > 0).then(|| entry_of(self.get(0)))
     }
 
     /// Removes and returns the cheapest entry. Bottom-up (Floyd): the hole at the root
@@ -157,29 +194,34 @@ impl Queue {
     /// from there — fewer comparisons than sifting the last slot down from the root,
     /// since it usually belongs near the bottom.
     pub fn pop(&mut self) -> Option<Entry> {
-        let last = self.heap.pop()?;
-        if self.heap.is_empty() {
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        let last = self.get(self.len);
+        self.put(self.len, EMPTY);
+        if self.len == 0 {
             return Some(entry_of(last));
         }
-        let top = self.heap[0];
+        let top = self.get(0);
         let mut i = 0;
-        while let Some(best) = self.min_child(i) {
-            self.heap[i] = self.heap[best];
+        while let Some((best, k)) = self.min_child(i) {
+            self.put(i, k);
             i = best;
         }
-        self.heap[i] = last;
+        self.put(i, last);
         self.sift_up(i);
         Some(entry_of(top))
     }
 
     /// Number of entries.
     pub fn len(&self) -> usize {
-        self.heap.len()
+        self.len
     }
 
     /// Whether no entry is left.
     pub fn is_empty(&self) -> bool {
-        self.heap.is_empty()
+        self.len == 0
     }
 }
 

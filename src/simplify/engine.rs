@@ -106,7 +106,7 @@ pub struct Simplifier<'m> {
     stamp: u32,
     list: Vec<u32>,
     nbrs: Vec<u32>,
-    old_w: Vec<u32>,
+    gained: Vec<u32>,
     killed: Vec<u32>,
     wedges: Vec<u32>,
 }
@@ -363,7 +363,7 @@ impl<'m> Simplifier<'m> {
             stamp: 0,
             list: Vec::new(),
             nbrs: Vec::new(),
-            old_w: Vec::new(),
+            gained: Vec::new(),
             killed: Vec::new(),
             wedges: Vec::new(),
         };
@@ -651,29 +651,35 @@ impl<'m> Simplifier<'m> {
                 self.stopped_by_error = true;
                 break;
             }
-            self.queue.pop();
             let (a, b) = (top.a, top.b);
             if (self.flags[a as usize] | self.flags[b as usize]) & REMOVED != 0
                 || self.last.is_some_and(|l| same_key(&l, &top))
             {
+                self.queue.pop();
                 continue;
             }
             let Some(plan) = self.plan(a, b) else {
+                self.queue.pop();
                 continue;
             };
             // The entry is stale if its edge's cost changed since it was queued; then it
             // is the next collapse only if it is still no dearer than the next entry.
+            // If not, the current plan takes the top's place (a pop and a push).
             let current = Entry {
                 cost: plan.cost,
                 a,
                 b,
             };
             if !same_key(&current, &top)
-                && self.queue.peek().is_some_and(|n| !not_after(&current, &n))
+                && self
+                    .queue
+                    .peek_second()
+                    .is_some_and(|n| !not_after(&current, &n))
             {
-                self.queue.push(current);
+                self.queue.replace_top(current);
                 continue;
             }
+            self.queue.pop();
             self.last = Some(current);
             match self.try_collapse(plan) {
                 Outcome::Collapsed => {
@@ -778,15 +784,20 @@ impl<'m> Simplifier<'m> {
         Outcome::Collapsed
     }
 
-    /// Link condition, boundary pinching and minimum valence; `None` when the edge no
-    /// longer exists.
-    fn topology_ok(&mut self, u: u32, w: u32) -> Option<bool> {
+    /// A fresh pair of marks `s`, `s + 1` for [`Self::mark`] (no vertex carries either).
+    fn next_stamp(&mut self) -> u32 {
         self.stamp = self.stamp.wrapping_add(2);
         if self.stamp < 2 {
             self.mark.iter_mut().for_each(|m| *m = 0);
             self.stamp = 2;
         }
-        let s = self.stamp;
+        self.stamp
+    }
+
+    /// Link condition, boundary pinching and minimum valence; `None` when the edge no
+    /// longer exists.
+    fn topology_ok(&mut self, u: u32, w: u32) -> Option<bool> {
+        let s = self.next_stamp();
         let mut nu = 0usize;
         let mut edge_faces = 0usize;
         for &f in self.conn.vertex_faces(u) {
@@ -951,15 +962,27 @@ impl<'m> Simplifier<'m> {
     /// Performs the collapse of w into u at position p.
     fn apply(&mut self, u: u32, w: u32, p: [f64; 3]) {
         let seams = !self.mesh.weld.is_empty();
-        let mut old_w = std::mem::take(&mut self.old_w);
-        self.neighbours_into(w, &mut old_w);
+        // The edges u gains: (u, x) for the neighbours x of w that are not u's (the
+        // link condition held, so u and w share only the apexes of the collapsed
+        // faces). Found with marks: u's neighbours carry `s`.
+        let mut gained = std::mem::take(&mut self.gained);
+        gained.clear();
+        let s = self.next_stamp();
         // Render-copy map of w → u from the faces on the edge.
         let mut pairs = [(u32::MAX, u32::MAX); 2];
         let mut np = 0;
         self.killed.clear();
         self.list.clear();
         for &f in self.conn.vertex_faces(u) {
-            if self.conn.alive[f as usize] && !self.conn.faces[f as usize].contains(&w) {
+            let fi = f as usize;
+            if !self.conn.alive[fi] {
+                continue;
+            }
+            let t = self.conn.faces[fi];
+            for x in t {
+                self.mark[x as usize] = s;
+            }
+            if !t.contains(&w) {
                 self.list.push(f);
             }
         }
@@ -980,6 +1003,12 @@ impl<'m> Simplifier<'m> {
                 self.live -= 1;
                 self.killed.push(f);
             } else {
+                for x in self.conn.faces[fi] {
+                    if self.mark[x as usize] != s {
+                        self.mark[x as usize] = s;
+                        gained.push(x);
+                    }
+                }
                 self.list.push(f);
             }
         }
@@ -1025,22 +1054,13 @@ impl<'m> Simplifier<'m> {
         }
         self.flags[wi] |= REMOVED;
         // u changed: its queued entries are stale from now on and get re-planned
-        // when they surface. w's entries die with w. Edges u gained from w (all of
-        // w's neighbours but the apexes of the collapsed faces, which u had already)
-        // are new and get planned now.
-        for &x in &old_w {
-            if x == u
-                || self
-                    .killed
-                    .iter()
-                    .any(|&f| self.conn.faces[f as usize].contains(&x))
-            {
-                continue;
-            }
+        // when they surface. w's entries die with w. The edges u gained from w are
+        // new and get planned now (in any order: pushes do not change the pop order).
+        for &x in &gained {
             let (a, b) = if u < x { (u, x) } else { (x, u) };
             self.queue_edge(a, b);
         }
-        self.old_w = old_w;
+        self.gained = gained;
         // Refused collapses around u get another chance: its neighbourhood changed.
         // (Any order will do: pushes do not change the pop order.)
         for i in 0..self.conn.vertex_faces(u).len() {

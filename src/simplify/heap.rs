@@ -189,6 +189,21 @@ impl Queue {
         (self.len > 0).then(|| entry_of(self.get(0)))
     }
 
+    /// The entry that would be the cheapest without the top one, if any.
+    #[inline]
+    pub fn peek_second(&self) -> Option<Entry> {
+        self.min_child(0).map(|(_, k)| entry_of(k))
+    }
+
+    /// Replaces the cheapest entry by `e`: a pop followed by a push, in one sift down
+    /// from the root. Does nothing on an empty queue.
+    pub fn replace_top(&mut self, e: Entry) {
+        if self.len > 0 {
+            self.put(0, key_of(&e));
+            self.sift_down(0);
+        }
+    }
+
     /// Removes and returns the cheapest entry. Bottom-up (Floyd): the hole at the root
     /// walks down along the smaller children to a leaf, and the last slot is sifted up
     /// from there — fewer comparisons than sifting the last slot down from the root,
@@ -267,10 +282,23 @@ mod tests {
             init.iter().map(|e| (e.cost.to_bits(), e.a, e.b)).collect();
         let mut q = Queue::build(init);
         for step in 0..20000 {
-            if rnd() % 3 == 0 {
+            let r = rnd() % 6;
+            if r < 2 {
                 let c = (rnd() % 50) as f64 * 0.25;
                 let (a, b) = ((rnd() % 40) as u32, 40 + (rnd() % 300) as u32);
                 q.push(e(c, a, b));
+                model.push((c.to_bits(), a, b));
+            } else if r == 2 && !model.is_empty() {
+                // Replace the top by a dearer entry, as the engine does with a stale
+                // top; the second entry is the one the model pops after the top.
+                model.sort_unstable_by(|x, y| y.cmp(x));
+                let top = model.pop().unwrap();
+                let second = model.last().copied();
+                let got = q.peek_second().map(|e| (e.cost.to_bits(), e.a, e.b));
+                assert_eq!(got, second, "step {step}");
+                let c = f64::from_bits(top.0) + (rnd() % 8) as f64 * 0.25;
+                let (a, b) = ((rnd() % 40) as u32, 40 + (rnd() % 300) as u32);
+                q.replace_top(e(c, a, b));
                 model.push((c.to_bits(), a, b));
             } else {
                 model.sort_unstable_by(|x, y| y.cmp(x));

@@ -1,7 +1,9 @@
 //! Simplifies one mesh (position-only, welded) to a target, prints the time and an
 //! FNV-1a hash of the output, so optimisations can be checked for identical results
 //! and profiled: `cargo run --release --example simplify_one -- MESH FACES [REPS] [--frozen]`.
-//! With `--frozen`, the ring-2 faces of every 97th vertex are frozen.
+//! With `--frozen`, the ring-2 faces of every 97th vertex are frozen. With `--attrs`,
+//! the mesh keeps its normals, UVs and seams as read (attribute-aware costs), and the
+//! hash covers the output's normals and UVs too.
 
 use densify::mesh::{frozen_faces, io, Topology};
 use densify::simplify::{simplify, SimplifyOptions};
@@ -20,9 +22,10 @@ fn fnv(h: &mut u64, x: u32) {
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let frozen_mode = args.iter().any(|a| a == "--frozen");
+    let attrs = args.iter().any(|a| a == "--attrs");
     let pos: Vec<&String> = args.iter().filter(|a| !a.starts_with("--")).collect();
     let (Some(path), Some(faces)) = (pos.first(), pos.get(1).and_then(|s| s.parse().ok())) else {
-        eprintln!("usage: simplify_one MESH FACES [REPS] [--frozen]");
+        eprintln!("usage: simplify_one MESH FACES [REPS] [--frozen] [--attrs]");
         return ExitCode::from(2);
     };
     let reps: usize = pos.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
@@ -33,7 +36,11 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    let m = Mesh::from_triangles(raw.positions.clone(), raw.welded_faces());
+    let m = if attrs {
+        raw
+    } else {
+        Mesh::from_triangles(raw.positions.clone(), raw.welded_faces())
+    };
     let frozen = if frozen_mode {
         let seeds: Vec<u32> = (0..m.positions.len() as u32).step_by(97).collect();
         let topo = Topology::build(&m).unwrap();
@@ -54,7 +61,14 @@ fn main() -> ExitCode {
                 fnv(&mut hash, c.to_bits());
             }
         }
-        for f in &out.mesh.faces {
+        let m = &out.mesh;
+        for c in m.normals.iter().flatten().flatten() {
+            fnv(&mut hash, c.to_bits());
+        }
+        for c in m.uvs.iter().flatten().flatten() {
+            fnv(&mut hash, c.to_bits());
+        }
+        for f in &m.faces {
             for &v in f {
                 fnv(&mut hash, v);
             }

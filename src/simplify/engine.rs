@@ -509,13 +509,14 @@ impl<'m> Simplifier<'m> {
         cost
     }
 
-    /// Distinct live neighbours of `v`, ascending, into `out`.
-    fn neighbours_into(&self, v: u32, out: &mut Vec<u32>) {
+    /// Distinct live neighbours of `v` greater than `above`, ascending, into `out`.
+    fn neighbours_into(&self, v: u32, above: Option<u32>, out: &mut Vec<u32>) {
         out.clear();
+        let lo = above.unwrap_or(0);
         for &f in self.conn.vertex_faces(v) {
             if self.conn.alive[f as usize] {
                 for &x in &self.conn.faces[f as usize] {
-                    if x != v {
+                    if x != v && (above.is_none() || x > lo) {
                         out.push(x);
                     }
                 }
@@ -528,7 +529,7 @@ impl<'m> Simplifier<'m> {
     /// Distinct live neighbours of `v`, ascending, into `self.nbrs`.
     fn collect_neighbours(&mut self, v: u32) {
         let mut nbrs = std::mem::take(&mut self.nbrs);
-        self.neighbours_into(v, &mut nbrs);
+        self.neighbours_into(v, None, &mut nbrs);
         self.nbrs = nbrs;
     }
 
@@ -595,17 +596,23 @@ impl<'m> Simplifier<'m> {
         self.refusals.clear();
         self.refused_at.iter_mut().for_each(|h| *h = NIL);
         self.flags.iter_mut().for_each(|f| *f &= !REFUSED);
-        let entries: Vec<Entry> = {
+        /// Vertices planned per task (one output vector each).
+        const CHUNK: u32 = 2048;
+        let chunks: Vec<Vec<Entry>> = {
             use rayon::prelude::*;
             let s = &*self;
-            (0..s.flags.len() as u32)
+            let n = s.flags.len() as u32;
+            (0..n.div_ceil(CHUNK))
                 .into_par_iter()
-                .with_min_len(2048)
-                .map_init(Vec::new, |nbrs, v| {
+                .map(|c| {
                     let mut out = Vec::new();
-                    if s.flags[v as usize] & REMOVED == 0 {
-                        s.neighbours_into(v, nbrs);
-                        for &x in nbrs.iter().filter(|&&x| x > v) {
+                    let mut nbrs = Vec::new();
+                    for v in c * CHUNK..n.min((c + 1) * CHUNK) {
+                        if s.flags[v as usize] & REMOVED != 0 {
+                            continue;
+                        }
+                        s.neighbours_into(v, Some(v), &mut nbrs);
+                        for &x in &nbrs {
                             if let Some(p) = s.plan(v, x) {
                                 out.push(Entry {
                                     cost: p.cost,
@@ -617,9 +624,9 @@ impl<'m> Simplifier<'m> {
                     }
                     out
                 })
-                .flatten_iter()
                 .collect()
         };
+        let entries = chunks.into_iter().flatten();
         self.queue = Queue::build(entries);
     }
 

@@ -70,7 +70,8 @@ pub fn not_after(x: &Entry, y: &Entry) -> bool {
     key_of(x) <= key_of(y)
 }
 
-/// Arity of the heap: 4 children per node (shallower than binary).
+/// Arity of the heap: 4 children per node (shallower than binary; `min_child` is
+/// written for four).
 const D: usize = 4;
 
 /// Slots before the root, so that the four children of a node fill one cache line.
@@ -126,6 +127,13 @@ impl Queue {
         if s / D == self.lines.len() {
             self.lines.push(Line([EMPTY; D]));
         }
+        self.set(i, k);
+    }
+
+    /// Writes slot `i`, which exists.
+    #[inline]
+    fn set(&mut self, i: usize, k: u128) {
+        let s = i + PAD;
         self.lines[s / D].0[s % D] = k;
     }
 
@@ -138,10 +146,10 @@ impl Queue {
             if s >= kp {
                 break;
             }
-            self.put(i, kp);
+            self.set(i, kp);
             i = p;
         }
-        self.put(i, s);
+        self.set(i, s);
     }
 
     /// The smallest child of node `i` and its key, if it has children.
@@ -150,14 +158,12 @@ impl Queue {
         if D * i + 1 >= self.len {
             return None;
         }
+        // A tournament: two independent comparisons, then one (a shorter dependency
+        // chain than a scan before the next level's address is known).
         let c = &self.lines[i + 1].0;
-        let (mut best, mut k) = (0, c[0]);
-        for (j, &x) in c.iter().enumerate().skip(1) {
-            if x < k {
-                best = j;
-                k = x;
-            }
-        }
+        let (b01, k01) = if c[1] < c[0] { (1, c[1]) } else { (0, c[0]) };
+        let (b23, k23) = if c[3] < c[2] { (3, c[3]) } else { (2, c[2]) };
+        let (best, k) = if k23 < k01 { (b23, k23) } else { (b01, k01) };
         Some((D * i + 1 + best, k))
     }
 
@@ -168,10 +174,10 @@ impl Queue {
             if k >= s {
                 break;
             }
-            self.put(i, k);
+            self.set(i, k);
             i = best;
         }
-        self.put(i, s);
+        self.set(i, s);
     }
 
     /// Adds an entry.
@@ -199,7 +205,7 @@ impl Queue {
     /// from the root. Does nothing on an empty queue.
     pub fn replace_top(&mut self, e: Entry) {
         if self.len > 0 {
-            self.put(0, key_of(&e));
+            self.set(0, key_of(&e));
             self.sift_down(0);
         }
     }
@@ -214,17 +220,17 @@ impl Queue {
         }
         self.len -= 1;
         let last = self.get(self.len);
-        self.put(self.len, EMPTY);
+        self.set(self.len, EMPTY);
         if self.len == 0 {
             return Some(entry_of(last));
         }
         let top = self.get(0);
         let mut i = 0;
         while let Some((best, k)) = self.min_child(i) {
-            self.put(i, k);
+            self.set(i, k);
             i = best;
         }
-        self.put(i, last);
+        self.set(i, last);
         self.sift_up(i);
         Some(entry_of(top))
     }

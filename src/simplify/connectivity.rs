@@ -15,8 +15,8 @@ pub struct Connectivity {
     pub corners: Vec<[u32; 3]>,
     /// Whether a face is still present.
     pub alive: Vec<bool>,
-    start: Vec<u32>,
-    count: Vec<u32>,
+    /// Per vertex, `[start, count]` of its slice of `refs` (one load for both).
+    span: Vec<[u32; 2]>,
     refs: Vec<u32>,
     live_refs: usize,
 }
@@ -33,14 +33,14 @@ impl Connectivity {
                 }
             }
         }
-        let mut start = vec![0u32; n];
+        let mut span = vec![[0u32; 2]; n];
         let mut acc = 0u32;
         for v in 0..n {
-            start[v] = acc;
+            span[v] = [acc, count[v]];
             acc += count[v];
         }
         let mut refs = vec![0u32; acc as usize];
-        let mut fill = start.clone();
+        let mut fill: Vec<u32> = span.iter().map(|s| s[0]).collect();
         for (f, t) in faces.iter().enumerate() {
             if !skip[f] {
                 for &v in t {
@@ -54,8 +54,7 @@ impl Connectivity {
             faces,
             corners,
             alive,
-            start,
-            count,
+            span,
             live_refs: acc as usize,
             refs,
         }
@@ -64,22 +63,23 @@ impl Connectivity {
     /// Faces listed at `v` (may include dead faces; check [`Connectivity::alive`]).
     #[inline]
     pub fn vertex_faces(&self, v: u32) -> &[u32] {
-        let s = self.start[v as usize] as usize;
-        &self.refs[s..s + self.count[v as usize] as usize]
+        let [s, n] = self.span[v as usize];
+        &self.refs[s as usize..(s + n) as usize]
     }
 
     /// Replaces the list of `v` with `list`.
     pub fn set_vertex_faces(&mut self, v: u32, list: &[u32]) {
         let v = v as usize;
-        self.live_refs = self.live_refs + list.len() - self.count[v] as usize;
-        if list.len() <= self.count[v] as usize {
-            let s = self.start[v] as usize;
+        let [start, count] = self.span[v];
+        self.live_refs = self.live_refs + list.len() - count as usize;
+        if list.len() <= count as usize {
+            let s = start as usize;
             self.refs[s..s + list.len()].copy_from_slice(list);
         } else {
-            self.start[v] = self.refs.len() as u32;
+            self.span[v][0] = self.refs.len() as u32;
             self.refs.extend_from_slice(list);
         }
-        self.count[v] = list.len() as u32;
+        self.span[v][1] = list.len() as u32;
         if self.refs.len() > 2 * self.live_refs + 1024 {
             self.compact();
         }
@@ -87,14 +87,13 @@ impl Connectivity {
 
     /// Clears the list of `v`.
     pub fn clear_vertex(&mut self, v: u32) {
-        self.live_refs -= self.count[v as usize] as usize;
-        self.count[v as usize] = 0;
+        self.live_refs -= self.span[v as usize][1] as usize;
+        self.span[v as usize][1] = 0;
     }
 
     /// Drops dead faces from the list of `v`, in place.
     pub fn retain_alive(&mut self, v: u32) {
-        let s = self.start[v as usize] as usize;
-        let n = self.count[v as usize] as usize;
+        let [s, n] = self.span[v as usize].map(|x| x as usize);
         let mut k = 0;
         for i in 0..n {
             let f = self.refs[s + i];
@@ -103,16 +102,15 @@ impl Connectivity {
                 k += 1;
             }
         }
-        self.count[v as usize] = k as u32;
+        self.span[v as usize][1] = k as u32;
         self.live_refs -= n - k;
     }
 
     fn compact(&mut self) {
         let mut refs = Vec::with_capacity(self.live_refs + self.live_refs / 2);
-        for v in 0..self.start.len() {
-            let s = self.start[v] as usize;
-            let n = self.count[v] as usize;
-            self.start[v] = refs.len() as u32;
+        for sp in &mut self.span {
+            let [s, n] = sp.map(|x| x as usize);
+            sp[0] = refs.len() as u32;
             refs.extend_from_slice(&self.refs[s..s + n]);
         }
         self.refs = refs;

@@ -551,7 +551,10 @@ impl Detector for NgDetector {
                 o.nodes
             );
         }
-        let cloud = sampling::sparse_cloud(mesh, &cand, ns, o.sparse_cloud, o.seed, o.prereduce)?;
+        let sampling::Cloud {
+            vertices: cloud,
+            face_area,
+        } = sampling::sparse_cloud(mesh, &cand, ns, o.sparse_cloud, o.seed, o.prereduce)?;
         // Decimation may leave a few vertices more or fewer than asked.
         let ns = cloud.len();
         if ns < 3 {
@@ -589,11 +592,15 @@ impl Detector for NgDetector {
         let unit_nodes: Vec<[f32; 3]> = w.iter().map(|q| q.map(|v| v as f32)).collect();
         let edges = match o.tessellation {
             Tessellation::Chl => {
-                let samples: Vec<[f32; 3]> =
-                    sampling::surface_samples(mesh, o.samples_per_node * nodes, &cand)
-                        .iter()
-                        .map(to_unit)
-                        .collect();
+                let samples: Vec<[f32; 3]> = sampling::surface_samples(
+                    mesh,
+                    o.samples_per_node * nodes,
+                    &cand,
+                    face_area.as_deref(),
+                )
+                .iter()
+                .map(to_unit)
+                .collect();
                 graph::chl_edges(&unit_nodes, &samples)
             }
             Tessellation::Delaunay2d => graph::delaunay2d_edges(&unit_nodes),

@@ -110,11 +110,12 @@ pub fn by_name(name: &str, seed: u64, random_count: usize) -> Result<Box<dyn Det
 /// The vertices a detector may report: referenced by a face (all vertices for a mesh
 /// without faces), one per weld id, as weld ids, ascending. Fails on non-finite positions.
 pub fn candidate_vertices(mesh: &Mesh) -> Result<Vec<u32>> {
+    use rayon::prelude::*;
     let n = mesh.positions.len();
     if let Some(i) = mesh
         .positions
-        .iter()
-        .position(|p| !p.iter().all(|c| c.is_finite()))
+        .par_iter()
+        .position_first(|p| !p.iter().all(|c| c.is_finite()))
     {
         return Err(Error::input(format!(
             "vertex {i} has a non-finite coordinate"
@@ -126,8 +127,25 @@ pub fn candidate_vertices(mesh: &Mesh) -> Result<Vec<u32>> {
             mesh.weld.len()
         )));
     }
-    let mut used = vec![false; n];
+    // The error of the first bad corner, in face order (the slow path, for the message).
+    let first_error = || -> Error {
+        for (fi, f) in mesh.faces.iter().enumerate() {
+            for &v in f {
+                if v as usize >= n {
+                    return Error::input(format!(
+                        "face {fi} refers to vertex {v}, but the mesh has {n} vertices"
+                    ));
+                }
+                let w = mesh.weld_id(v) as usize;
+                if w >= n {
+                    return Error::input(format!("weld id {w} out of range"));
+                }
+            }
+        }
+        Error::input("bad vertex index")
+    };
     if mesh.faces.is_empty() {
+        let mut used = vec![false; n];
         for v in 0..n as u32 {
             let w = mesh.weld_id(v) as usize;
             if w >= n {
@@ -135,21 +153,73 @@ pub fn candidate_vertices(mesh: &Mesh) -> Result<Vec<u32>> {
             }
             used[w] = true;
         }
-    } else {
-        for (fi, f) in mesh.faces.iter().enumerate() {
-            for &v in f {
-                if v as usize >= n {
-                    return Err(Error::input(format!(
-                        "face {fi} refers to vertex {v}, but the mesh has {n} vertices"
-                    )));
+        return Ok((0..n as u32).filter(|&v| used[v as usize]).collect());
+    }
+    // Used weld ids as bit sets, one per part of the faces (a fixed number of parts, so
+    // the memory is bounded), or'ed together.
+    const PARTS: usize = 8;
+    let words = n.div_ceil(64);
+    let part_len = mesh.faces.len().div_ceil(PARTS);
+    let used = mesh
+        .faces
+        .par_chunks(part_len)
+        .map(|chunk| {
+            let mut bits = vec![0u64; words];
+            for f in chunk {
+                for &v in f {
+                    let w = *mesh.weld.get(v as usize).unwrap_or(&v) as usize;
+                    if v as usize >= n || w >= n {
+                        return None;
+                    }
+                    bits[w >> 6] |= 1 << (w & 63);
                 }
-                let w = mesh.weld_id(v) as usize;
-                if w >= n {
-                    return Err(Error::input(format!("weld id {w} out of range")));
-                }
-                used[w] = true;
             }
+            Some(bits)
+        })
+        .try_reduce(
+            || vec![0u64; words],
+            |mut a, b| {
+                for (x, y) in a.iter_mut().zip(&b) {
+                    *x |= y;
+                }
+                Some(a)
+            },
+        )
+        .ok_or_else(first_error)?;
+    let mut out = Vec::with_capacity(n);
+    for (i, &word) in used.iter().enumerate() {
+        let mut w = word;
+        while w != 0 {
+            out.push((i * 64) as u32 + w.trailing_zeros());
+            w &= w - 1;
         }
     }
-    Ok((0..n as u32).filter(|&v| used[v as usize]).collect())
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn candidates_are_the_used_weld_ids() {
+        // Vertex 3 is unused, vertex 5 is a seam copy of vertex 1, and vertex 70 (beyond
+        // one 64-bit word) is used.
+        let mut pos: Vec<[f32; 3]> = (0..72).map(|i| [i as f32, 0.0, 0.0]).collect();
+        pos[5] = pos[1];
+        pos[2] = [0.0, 1.0, 0.0];
+        let mut m = Mesh::from_triangles(pos, vec![[0, 1, 2], [5, 4, 70], [6, 0, 4]]);
+        assert_eq!(candidate_vertices(&m).unwrap(), vec![0, 1, 2, 4, 5, 6, 70]);
+        m.weld_by_position();
+        assert_eq!(candidate_vertices(&m).unwrap(), vec![0, 1, 2, 4, 6, 70]);
+        // The first bad corner in face order is named.
+        m.faces.push([0, 99, 1]);
+        m.faces.push([0, 98, 1]);
+        let e = candidate_vertices(&m).unwrap_err().to_string();
+        assert!(e.contains("face 3 refers to vertex 99"), "{e}");
+        m.faces.truncate(3);
+        m.positions[4][1] = f32::NAN;
+        let e = candidate_vertices(&m).unwrap_err().to_string();
+        assert!(e.contains("vertex 4 has a non-finite"), "{e}");
+    }
 }

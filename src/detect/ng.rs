@@ -32,8 +32,8 @@
 //! only in the groups whose box is within the rank threshold. Keys carry the node index,
 //! so the ranking, ties included, is the same as a full sort's (tested).
 //!
-//! The gas is single-threaded and seeded (ChaCha8); the other stages run their
-//! per-element passes in parallel with results that do not depend on the split, so a
+//! The gas is single-threaded and seeded (ChaCha8); the surface samples are drawn on
+//! the other core meanwhile. The other stages run their per-element passes in parallel with results that do not depend on the split, so a
 //! seed gives bit-identical results on any machine and thread count.
 
 use super::graph::{self, InterestRule, Output, Tessellation};
@@ -587,12 +587,12 @@ impl Detector for NgDetector {
             truncation: o.truncation,
         };
         let t_cloud = start.elapsed().as_secs_f64();
-        let w = train(&data, &params)?;
-        let t_train = start.elapsed().as_secs_f64();
-        let unit_nodes: Vec<[f32; 3]> = w.iter().map(|q| q.map(|v| v as f32)).collect();
-        let edges = match o.tessellation {
-            Tessellation::Chl => {
-                let samples: Vec<[f32; 3]> = sampling::surface_samples(
+        // The surface samples do not depend on the gas: they are drawn on the other
+        // core while the (single-threaded) gas trains.
+        let (w, samples) = rayon::join(
+            || train(&data, &params),
+            || match o.tessellation {
+                Tessellation::Chl => sampling::surface_samples(
                     mesh,
                     o.samples_per_node * nodes,
                     &cand,
@@ -600,9 +600,15 @@ impl Detector for NgDetector {
                 )
                 .iter()
                 .map(to_unit)
-                .collect();
-                graph::chl_edges(&unit_nodes, &samples)
-            }
+                .collect(),
+                Tessellation::Delaunay2d => Vec::new(),
+            },
+        );
+        let w = w?;
+        let t_train = start.elapsed().as_secs_f64();
+        let unit_nodes: Vec<[f32; 3]> = w.iter().map(|q| q.map(|v| v as f32)).collect();
+        let edges = match o.tessellation {
+            Tessellation::Chl => graph::chl_edges(&unit_nodes, &samples),
             Tessellation::Delaunay2d => graph::delaunay2d_edges(&unit_nodes),
         };
         let (mut interest, tau) = graph::interest_nodes(&unit_nodes, &edges, o.rule);

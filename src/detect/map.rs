@@ -57,18 +57,32 @@ fn nearest_each(mesh: &Mesh, candidates: &[u32], points: &[[f32; 3]]) -> Vec<Opt
     let sub_grid = PointGrid::new(&sub, 4.0);
     let bound: Vec<f64> = points
         .par_iter()
-        .map(|p| {
-            let (d, i) = sub_grid.nearest::<1>(p)[0].expect("non-empty subsample");
-            // The exact distance to that vertex, padded against rounding.
-            let _ = d;
-            let q = sub[i as usize];
-            let r = (0..3)
-                .map(|k| (p[k] as f64 - q[k] as f64).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            r * (1.0 + 1e-5) + 1e-30
+        .map(|p| match sub_grid.nearest::<1>(p)[0] {
+            // The distance to that vertex in f64, padded against rounding.
+            Some((_, i)) => {
+                let q = sub[i as usize];
+                let r = (0..3)
+                    .map(|k| (p[k] as f64 - q[k] as f64).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                r * (1.0 + 1e-5) + 1e-30
+            }
+            None => f64::INFINITY,
         })
         .collect();
+    if bound.iter().any(|b| !b.is_finite()) {
+        // Not reached (the subsample is never empty), but a brute force is always right.
+        return points
+            .par_iter()
+            .map(|p| {
+                candidates
+                    .iter()
+                    .map(|&v| (dist2(&pos(v), p), v))
+                    .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+                    .map(|e| e.1)
+            })
+            .collect();
+    }
     // 2. A grid over the balls: cell size about twice the median radius.
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];

@@ -552,7 +552,7 @@ mod tests {
 
     #[test]
     fn regions_equal_a_fifo_search() {
-        // A sphere, a torus-like second sphere without seeds in some draws, and an
+        // A sphere, a second small sphere without seeds in some draws, and an
         // isolated vertex; vertices renumbered at random so ties are everywhere.
         let (a, b) = (sphere(30), sphere(8));
         let mut pos = a.positions.clone();
@@ -589,6 +589,27 @@ mod tests {
                 u32::MAX,
                 "isolated vertex"
             );
+        }
+        // A strip of 1 200 vertices grown from one end and from two points: over 254
+        // rounds, so the round numbering wraps.
+        let pos: Vec<[f32; 3]> = (0..1200)
+            .map(|i| [(i / 2) as f32, (i % 2) as f32, 0.0])
+            .collect();
+        let faces: Vec<[u32; 3]> = (0..1198u32)
+            .map(|i| {
+                if i % 2 == 0 {
+                    [i, i + 1, i + 2]
+                } else {
+                    [i + 1, i, i + 2]
+                }
+            })
+            .collect();
+        let m = Mesh::from_triangles(pos, faces);
+        let cand: Vec<u32> = (0..1200).collect();
+        for seeds in [vec![0u32], vec![1100, 3]] {
+            let (got, count) = grow_regions(&m, 1200, &seeds, &cand);
+            assert_eq!(got, fifo_regions(&m, &seeds, &cand), "strip from {seeds:?}");
+            assert_eq!(count, seeds.len());
         }
     }
 

@@ -102,8 +102,10 @@ pub struct Simplifier<'m> {
     /// The last entry tried: an identical entry right after it is a duplicate.
     last: Option<Entry>,
     // Scratch, reused across collapses.
-    mark: Vec<u32>,
-    stamp: u32,
+    /// Per-vertex marks (16 bits: half the cache footprint of 32-bit ones;
+    /// they are cleared when the stamp wraps, every 32767 stamps).
+    mark: Vec<u16>,
+    stamp: u16,
     list: Vec<u32>,
     nbrs: Vec<u32>,
     gained: Vec<u32>,
@@ -792,7 +794,7 @@ impl<'m> Simplifier<'m> {
     }
 
     /// A fresh pair of marks `s`, `s + 1` for [`Self::mark`] (no vertex carries either).
-    fn next_stamp(&mut self) -> u32 {
+    fn next_stamp(&mut self) -> u16 {
         self.stamp = self.stamp.wrapping_add(2);
         if self.stamp < 2 {
             self.mark.iter_mut().for_each(|m| *m = 0);

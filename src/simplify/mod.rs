@@ -59,8 +59,16 @@
 //! discontinuities) carry constraint planes. Each side of a seam keeps its own
 //! attributes, fitted to its own faces. Without attribute quadrics a free vertex
 //! merging into a seam vertex leaves the seam's attributes alone.
+//!
+//! A face budget can be replaced or complemented by an error bound: [`max_error`]
+//! bounds the quadric cost of each collapse (exact, in the cost's own units), and
+//! [`bounded`] finds the coarsest result whose measured Metro error, relative to the
+//! bounding-box diagonal, stays within a bound.
+//!
+//! [`max_error`]: SimplifyOptions::max_error
 
 pub mod attributes;
+pub mod bounded;
 pub mod check;
 pub mod connectivity;
 pub mod constraints;

@@ -1,25 +1,42 @@
-//! `densify simplify MESH --faces N | --ratio R [--lock-vertices FILE | --detector NAME]
-//! [--ring auto|0..4] [--strict-freeze] [--normal-weight W] [--uv-weight W] -o OUT
-//! [--json]`.
+//! `densify simplify MESH (--faces N | --ratio R | --max-error E) [--error-stat S]
+//! [--metro-samples N] [--lock-vertices FILE | --detector NAME] [--ring auto|0..4]
+//! [--strict-freeze] [--normal-weight W] [--uv-weight W] -o OUT [--json]`.
 
 use densify::detect;
 use densify::mesh::{frozen_faces, io, Topology};
+use densify::metro::{FaceSampling, MetroOptions, Sampling};
+use densify::simplify::bounded::{simplify_within_error, ErrorStat};
 use densify::simplify::{simplify, SimplifyOptions};
 use densify::{Error, Result};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("budget").required(true).args(["faces", "ratio"])))]
+#[command(group(
+    clap::ArgGroup::new("budget")
+        .required(true)
+        .multiple(true)
+        .args(["faces", "ratio", "max_error"])
+))]
 pub struct Args {
     /// Input mesh (OBJ, glTF/GLB, PLY, OFF, STL).
     mesh: PathBuf,
-    /// Face budget, frozen faces included.
-    #[arg(long)]
+    /// Face budget, frozen faces included (with --max-error: the fewest faces allowed).
+    #[arg(long, conflicts_with = "ratio")]
     faces: Option<usize>,
     /// Face budget as a fraction of the input faces, in (0, 1].
     #[arg(long)]
     ratio: Option<f64>,
+    /// Stop at the fewest faces whose Metro error (both directions, see --error-stat)
+    /// stays within this fraction of the bounding-box diagonal, e.g. 0.001.
+    #[arg(long, value_name = "E")]
+    max_error: Option<f64>,
+    /// The error --max-error bounds: mean, rms or max (sampled Hausdorff).
+    #[arg(long, default_value = "mean", value_name = "S")]
+    error_stat: String,
+    /// Metro samples per direction for --max-error.
+    #[arg(long, default_value_t = 50_000, value_name = "N")]
+    metro_samples: u64,
     /// JSON file with the vertices of interest: an array of input vertex indices, or an
     /// object with a `vertices` array (as `densify detect --json` prints). The n-ring
     /// faces around them are frozen.
@@ -36,7 +53,7 @@ pub struct Args {
     #[arg(long, default_value_t = 100)]
     random_points: usize,
     /// Ring size n of the frozen faces: 0 (nothing frozen) to 4, or `auto`: 1 below 3500
-    /// target faces, 2 for 3500–5500, 3 above.
+    /// target faces, 2 for 3500–5500, 3 above (1 with --max-error and no budget).
     #[arg(long, default_value = "auto")]
     ring: String,
     /// Collapse only edges with both ends free (default: free vertices may also
@@ -113,8 +130,13 @@ pub fn run(args: Args) -> Result<()> {
         (Some(n), _) => opts.faces(n),
         (None, Some(r)) if r > 0.0 && r <= 1.0 => opts.ratio(r),
         (None, Some(r)) => return Err(Error::input(format!("--ratio {r} is not in (0, 1]"))),
-        (None, None) => unreachable!("clap requires one of --faces, --ratio"),
+        // Only an error bound: no floor.
+        (None, None) => opts.faces(0),
     };
+    let stat = ErrorStat::parse(&args.error_stat)?;
+    if args.metro_samples == 0 {
+        return Err(Error::input("--metro-samples must be at least 1"));
+    }
     let target = opts.target_faces(nf);
     let ring = match args.ring.as_str() {
         "auto" => auto_ring(target),
@@ -162,11 +184,27 @@ pub fn run(args: Args) -> Result<()> {
         }
     };
     let t0 = Instant::now();
-    let out = simplify(&mesh, &frozen, &opts)?;
+    let (out, bounded) = match args.max_error {
+        None => (simplify(&mesh, &frozen, &opts)?, None),
+        Some(e) => {
+            let metro = MetroOptions {
+                samples: Some(args.metro_samples),
+                sampling: Sampling {
+                    vertices: false,
+                    edges: false,
+                    faces: true,
+                },
+                face_sampling: FaceSampling::Stratified { seed: 0 },
+                ..MetroOptions::default()
+            };
+            let b = simplify_within_error(&mesh, &frozen, &opts, e, stat, &metro)?;
+            (b.simplified, Some((e, b.error, b.probes.len())))
+        }
+    };
     let seconds = t0.elapsed().as_secs_f64();
     io::write(&args.output, &out.mesh)?;
     if args.json {
-        let v = serde_json::json!({
+        let mut v = serde_json::json!({
             "faces_in": out.faces_in,
             "faces_out": out.faces_out,
             "target": out.target,
@@ -178,12 +216,24 @@ pub fn run(args: Args) -> Result<()> {
             "vertices_out": out.mesh.file_vertex_count,
             "seconds": seconds,
         });
+        if let Some((bound, error, probes)) = bounded {
+            v["max_error"] = bound.into();
+            v["error_stat"] = serde_json::to_value(stat).unwrap_or_default();
+            v["error"] = error.into();
+            v["metro_probes"] = probes.into();
+        }
         println!("{v}");
     } else {
         println!(
             "{} -> {} faces ({} frozen, ring {}) in {:.3} s",
             out.faces_in, out.faces_out, out.frozen_faces, ring, seconds
         );
+        if let Some((bound, error, probes)) = bounded {
+            println!(
+                "{} error {error:.3e} of the diagonal (bound {bound:.3e}, {probes} Metro probes)",
+                args.error_stat
+            );
+        }
     }
     if let Some(r) = &out.reason {
         eprintln!("densify: target {} not reached: {r}", out.target);

@@ -1,0 +1,259 @@
+//! Error-bounded simplification: the coarsest result whose measured error stays within a
+//! bound.
+//!
+//! References: the error is Metro's (Cignoni, Rocchini, Scopigno, "Metro: measuring error
+//! on simplified surfaces", 1998), sampled in both directions and relative to the
+//! input's bounding-box diagonal; the search relies on the collapse order of
+//! [`Simplifier`] not depending on the target, so one chain passes through every face
+//! count.
+//!
+//! 1. The input's Metro index and forward samples are built once.
+//! 2. Coarse pass: one chain, measured at F·(3/4)^k faces down to the floor (the face
+//!    budget of the options); it stops at the first count whose error exceeds the bound.
+//! 3. Fine pass: a second chain, run unmeasured to the last count within the bound, then
+//!    measured at [`FINE_STEPS`] geometrically spaced counts towards the first count
+//!    beyond it; the last count within the bound is the result.
+//!
+//! The error is not strictly monotone in the face count, so the result is the coarsest
+//! *measured* count within the bound, found to within (3/4)^(1/8) ≈ 3.5 % of its faces;
+//! the error of the result itself is measured, never assumed. Cost: two simplifications
+//! plus about log(F / result)/log(4/3) + 8 Metro comparisons.
+
+use super::{Simplified, Simplifier, SimplifyOptions};
+use crate::metro::{MetroOptions, MetroReport, Reference};
+use crate::{Error, Mesh, Result};
+use serde::Serialize;
+
+/// Ratio between two face counts of the coarse pass.
+const COARSE_STEP: f64 = 0.75;
+/// Measured counts of the fine pass between the last good and the first bad count.
+pub const FINE_STEPS: usize = 8;
+
+/// Which statistic of the Metro error is bounded.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ErrorStat {
+    /// Mean distance, the larger of the two directions (the default: stable under
+    /// sampling).
+    #[default]
+    Mean,
+    /// Root mean square distance, the larger of the two directions.
+    Rms,
+    /// Sampled Hausdorff distance (the larger maximum). Sampling can only miss the
+    /// worst point, so it reads low; more samples tighten it.
+    Max,
+}
+
+impl ErrorStat {
+    /// Parses `mean`, `rms` or `max`.
+    pub fn parse(s: &str) -> Result<ErrorStat> {
+        match s.to_ascii_lowercase().as_str() {
+            "mean" => Ok(ErrorStat::Mean),
+            "rms" => Ok(ErrorStat::Rms),
+            "max" => Ok(ErrorStat::Max),
+            _ => Err(Error::input(format!(
+                "unknown error statistic {s:?} (use mean, rms or max)"
+            ))),
+        }
+    }
+
+    /// This statistic of a report, relative to the input's bounding-box diagonal.
+    pub fn of(self, r: &MetroReport) -> f64 {
+        let (f, b) = (&r.relative.forward, &r.relative.backward);
+        match self {
+            ErrorStat::Mean => f.mean.max(b.mean),
+            ErrorStat::Rms => f.rms.max(b.rms),
+            ErrorStat::Max => r.relative.hausdorff,
+        }
+    }
+}
+
+/// The result of [`simplify_within_error`].
+#[derive(Debug, Clone)]
+pub struct Bounded {
+    /// The coarsest measured result within the bound (the input itself, unchanged,
+    /// when even the first measured count exceeds it).
+    pub simplified: Simplified,
+    /// Its Metro report (`None` for the unchanged input, whose error is zero).
+    pub report: Option<MetroReport>,
+    /// The bounded statistic of `simplified`, relative to the diagonal.
+    pub error: f64,
+    /// Every measured (faces, error) pair, in the order measured.
+    pub probes: Vec<(usize, f64)>,
+}
+
+/// Simplifies `mesh` to the fewest faces (measured, see the module docs) whose error
+/// `stat` stays at most `max_error` (relative to the bounding-box diagonal), and never
+/// below the face budget of `opts` (0 for no floor). `metro` sets the sampling.
+pub fn simplify_within_error(
+    mesh: &Mesh,
+    frozen_faces: &[bool],
+    opts: &SimplifyOptions,
+    max_error: f64,
+    stat: ErrorStat,
+    metro: &MetroOptions,
+) -> Result<Bounded> {
+    if !(max_error.is_finite() && max_error >= 0.0) {
+        return Err(Error::input(format!(
+            "maximum error {max_error} must be a finite number ≥ 0"
+        )));
+    }
+    let input = mesh.faces.len();
+    let floor = opts.target_faces(input);
+    let mut simp = Simplifier::new(mesh, frozen_faces, opts)?;
+    let reference = Reference::for_queries(mesh, 32 * metro.samples.unwrap_or(input as u64))?;
+    let samples = reference.forward_samples(
+        reference.target_samples(mesh, metro),
+        metro.sampling,
+        metro.face_sampling,
+    );
+    let mut probes = Vec::new();
+    // Runs `simp` down to `faces` and measures; `None` when it cannot get below the
+    // faces it already has.
+    let mut probe = |simp: &mut Simplifier, faces: usize| -> Result<Option<Measured>> {
+        let before = simp.face_count();
+        simp.run_to(faces, &mut |_| true)?;
+        if simp.face_count() >= before {
+            return Ok(None);
+        }
+        let s = simp.snapshot();
+        let r = reference.compare_using(&s.mesh, &samples, metro)?;
+        let e = stat.of(&r);
+        probes.push((s.faces_out, e));
+        Ok(Some((s, r, e)))
+    };
+    // 2. Coarse pass.
+    let mut good: Option<Measured> = None;
+    let mut bad: Option<usize> = None;
+    let mut faces = input;
+    while faces > floor {
+        faces = ((faces as f64 * COARSE_STEP) as usize).max(floor);
+        let Some(m) = probe(&mut simp, faces)? else {
+            break;
+        };
+        if m.2 > max_error {
+            bad = Some(m.0.faces_out);
+            break;
+        }
+        faces = m.0.faces_out;
+        good = Some(m);
+    }
+    // 3. Fine pass between the last good count (or the input) and the first bad one.
+    if let Some(bad) = bad {
+        let from = good.as_ref().map_or(input, |g| g.0.faces_out);
+        let mut simp = Simplifier::new(mesh, frozen_faces, opts)?;
+        simp.run_to(from, &mut |_| true)?;
+        let ratio = bad as f64 / from as f64;
+        for j in 1..FINE_STEPS {
+            let faces = ((from as f64 * ratio.powf(j as f64 / FINE_STEPS as f64)) as usize)
+                .clamp(bad + 1, from.saturating_sub(1).max(bad + 1));
+            if faces >= simp.face_count() {
+                continue;
+            }
+            let Some(m) = probe(&mut simp, faces)? else {
+                break;
+            };
+            if m.2 > max_error {
+                break;
+            }
+            good = Some(m);
+        }
+    }
+    Ok(match good {
+        Some((simplified, report, error)) => Bounded {
+            simplified,
+            report: Some(report),
+            error,
+            probes,
+        },
+        None => {
+            // Nothing measured within the bound: the input, unchanged.
+            let simp = Simplifier::new(mesh, frozen_faces, opts)?;
+            Bounded {
+                simplified: simp.snapshot(),
+                report: None,
+                error: 0.0,
+                probes,
+            }
+        }
+    })
+}
+
+/// A measured snapshot: the result, its report and the bounded statistic.
+type Measured = (Simplified, MetroReport, f64);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+
+    fn options() -> MetroOptions {
+        let (sampling, face_sampling) = (
+            crate::metro::Sampling {
+                vertices: false,
+                edges: false,
+                faces: true,
+            },
+            crate::metro::FaceSampling::Stratified { seed: 0 },
+        );
+        MetroOptions {
+            samples: Some(20_000),
+            sampling,
+            face_sampling,
+            ..MetroOptions::default()
+        }
+    }
+
+    #[test]
+    fn the_result_is_within_the_bound_and_coarser_for_a_looser_bound() {
+        let mesh = shapes::icosphere(4, 1.0);
+        let opts = SimplifyOptions::default().faces(0);
+        let mut last_faces = usize::MAX;
+        let mut last_error = -1.0;
+        for bound in [0.0005, 0.002, 0.008] {
+            let b = simplify_within_error(&mesh, &[], &opts, bound, ErrorStat::Mean, &options())
+                .unwrap();
+            assert!(b.error <= bound, "{} > {bound}", b.error);
+            // The reported error is the measured one of the result.
+            let r = b.report.as_ref().unwrap();
+            assert_eq!(ErrorStat::Mean.of(r), b.error);
+            assert_eq!(b.simplified.faces_out, b.simplified.mesh.faces.len());
+            assert!(b.probes.contains(&(b.simplified.faces_out, b.error)));
+            // Some measured count just beyond the result exceeds the bound.
+            assert!(b
+                .probes
+                .iter()
+                .any(|&(f, e)| f < b.simplified.faces_out && e > bound));
+            assert!(b.simplified.faces_out < last_faces, "{bound}");
+            assert!(b.error >= last_error);
+            last_faces = b.simplified.faces_out;
+            last_error = b.error;
+        }
+        assert!(last_faces < mesh.faces.len() / 4);
+    }
+
+    #[test]
+    fn the_budget_is_a_floor_and_a_zero_bound_keeps_the_input() {
+        let mesh = shapes::icosphere(3, 1.0);
+        let n = mesh.faces.len();
+        let opts = SimplifyOptions::default().faces(n / 2);
+        let b = simplify_within_error(&mesh, &[], &opts, 1.0, ErrorStat::Max, &options()).unwrap();
+        assert!(b.simplified.faces_out >= n / 2 - 2 && b.simplified.faces_out <= n / 2);
+        // A sphere has no flat part: any collapse moves the surface, so 0 keeps all.
+        let b = simplify_within_error(
+            &mesh,
+            &[],
+            &SimplifyOptions::default().faces(0),
+            0.0,
+            ErrorStat::Mean,
+            &options(),
+        )
+        .unwrap();
+        assert_eq!(b.simplified.faces_out, n);
+        assert!(b.report.is_none() && b.error == 0.0);
+        assert!(
+            simplify_within_error(&mesh, &[], &opts, f64::NAN, ErrorStat::Mean, &options())
+                .is_err()
+        );
+    }
+}

@@ -102,11 +102,11 @@ typedef enum densify_finding_kind {
  */
 typedef enum densify_interest_rule {
     /**
-     * A node with at least one short edge (the paper's rule; default).
+     * A node with at least one short edge (the paper's literal rule; marks most nodes).
      */
     DENSIFY_RULE_R1 = 0,
     /**
-     * A node all of whose edges are short.
+     * A node all of whose edges are short (the default, measured on the benchmark).
      */
     DENSIFY_RULE_R2 = 1,
 } densify_interest_rule;
@@ -242,7 +242,8 @@ typedef struct densify_detect_options {
      */
     uint32_t tessellation;
     /**
-     * A `densify_interest_rule` value (neural gas). Default: R1.
+     * A `densify_interest_rule` value (neural gas). Default: R2, as the library and
+     * the command line.
      */
     uint32_t rule;
     /**
@@ -258,7 +259,7 @@ typedef struct densify_detect_options {
      */
     size_t sparse_points;
     /**
-     * Training length in epochs (t_max = epochs * NS). Default: 20.
+     * Training length in epochs (t_max = epochs * NS). Default: 5.
      */
     double epochs;
     /**

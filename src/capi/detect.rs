@@ -35,9 +35,9 @@ pub enum densify_tessellation {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum densify_interest_rule {
-    /// A node with at least one short edge (the paper's rule; default).
+    /// A node with at least one short edge (the paper's literal rule; marks most nodes).
     DENSIFY_RULE_R1 = 0,
-    /// A node all of whose edges are short.
+    /// A node all of whose edges are short (the default, measured on the benchmark).
     DENSIFY_RULE_R2 = 1,
 }
 
@@ -51,7 +51,8 @@ pub struct densify_detect_options {
     pub detector: u32,
     /// A `densify_tessellation` value (neural gas). Default: CHL.
     pub tessellation: u32,
-    /// A `densify_interest_rule` value (neural gas). Default: R1.
+    /// A `densify_interest_rule` value (neural gas). Default: R2, as the library and
+    /// the command line.
     pub rule: u32,
     /// Seed of every random choice. Default: 0. Equal seeds give equal results.
     pub seed: u64,
@@ -59,7 +60,7 @@ pub struct densify_detect_options {
     pub nodes: usize,
     /// Sparse cloud size NS; 0 (the default) means 3 * ND, capped at the vertex count.
     pub sparse_points: usize,
-    /// Training length in epochs (t_max = epochs * NS). Default: 20.
+    /// Training length in epochs (t_max = epochs * NS). Default: 5.
     pub epochs: f64,
     /// Vertices the random detector picks. Default: 100.
     pub random_count: usize,
@@ -74,7 +75,10 @@ unsafe impl Versioned for densify_detect_options {
             size: std::mem::size_of::<densify_detect_options>(),
             detector: densify_detector::DENSIFY_DETECTOR_NEURAL_GAS as u32,
             tessellation: densify_tessellation::DENSIFY_TESSELLATION_CHL as u32,
-            rule: densify_interest_rule::DENSIFY_RULE_R1 as u32,
+            rule: match ng.rule {
+                InterestRule::R1 => densify_interest_rule::DENSIFY_RULE_R1,
+                InterestRule::R2 => densify_interest_rule::DENSIFY_RULE_R2,
+            } as u32,
             seed: ng.seed,
             nodes: ng.nodes,
             sparse_points: 0,
@@ -440,5 +444,21 @@ impl densify_frozen {
             flags[f as usize] = true;
         }
         Ok(flags)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_options_give_the_library_default_detector() {
+        let o = densify_detect_options_default();
+        let d = detector(&o).unwrap();
+        let mesh = crate::mesh::shapes::icosphere(3, 1.0);
+        let ours = d.detect(&mesh).unwrap();
+        let lib = NgDetector::new(NgOptions::default()).detect(&mesh).unwrap();
+        assert_eq!(ours.params, lib.params);
+        assert_eq!(ours.vertices, lib.vertices);
     }
 }

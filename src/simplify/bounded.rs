@@ -93,6 +93,29 @@ pub fn simplify_within_error(
     stat: ErrorStat,
     metro: &MetroOptions,
 ) -> Result<Bounded> {
+    simplify_within_error_with_progress(
+        mesh,
+        frozen_faces,
+        opts,
+        max_error,
+        stat,
+        metro,
+        &mut |_| true,
+    )
+}
+
+/// [`simplify_within_error`] with a progress callback: it gets the fraction done, from 0
+/// to 1 and never decreasing (the coarse pass counts as the first 80 %), and returning
+/// `false` cancels with [`Error::Cancelled`].
+pub fn simplify_within_error_with_progress(
+    mesh: &Mesh,
+    frozen_faces: &[bool],
+    opts: &SimplifyOptions,
+    max_error: f64,
+    stat: ErrorStat,
+    metro: &MetroOptions,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<Bounded> {
     if !(max_error.is_finite() && max_error >= 0.0) {
         return Err(Error::input(format!(
             "maximum error {max_error} must be a finite number ≥ 0"
@@ -108,12 +131,26 @@ pub fn simplify_within_error(
         metro.face_sampling,
     );
     let mut probes = Vec::new();
-    // Runs `simp` down to `faces` and measures; `None` when it cannot get below the
-    // faces it already has.
-    let mut probe = |simp: &mut Simplifier, faces: usize| -> Result<Option<Measured>> {
+    let span = input.saturating_sub(floor).max(1) as f64;
+    let mut done = 0.0f64;
+    // Runs `simp` down to `faces` and, with `measure`, measures; `None` when not
+    // measured or when it cannot get below the faces it already has. `share(faces)`
+    // maps a face count to the fraction done.
+    let mut probe = |simp: &mut Simplifier,
+                     faces: usize,
+                     share: &dyn Fn(usize) -> f64,
+                     measure: bool|
+     -> Result<Option<Measured>> {
         let before = simp.face_count();
-        simp.run_to(faces, &mut |_| true)?;
-        if simp.face_count() >= before {
+        simp.run_to(faces, &mut |p| {
+            done = done.max(share(p.faces));
+            progress(done)
+        })?;
+        done = done.max(share(simp.face_count()));
+        if !progress(done) {
+            return Err(Error::Cancelled);
+        }
+        if !measure || simp.face_count() >= before {
             return Ok(None);
         }
         let s = simp.snapshot();
@@ -128,7 +165,8 @@ pub fn simplify_within_error(
     let mut faces = input;
     while faces > floor {
         faces = ((faces as f64 * COARSE_STEP) as usize).max(floor);
-        let Some(m) = probe(&mut simp, faces)? else {
+        let coarse = |f: usize| 0.8 * input.saturating_sub(f) as f64 / span;
+        let Some(m) = probe(&mut simp, faces, &coarse, true)? else {
             break;
         };
         if m.2 > max_error {
@@ -142,15 +180,16 @@ pub fn simplify_within_error(
     if let Some(bad) = bad {
         let from = good.as_ref().map_or(input, |g| g.0.faces_out);
         let mut simp = Simplifier::new(mesh, frozen_faces, opts)?;
-        simp.run_to(from, &mut |_| true)?;
+        probe(&mut simp, from, &|_| 0.8, false)?;
         let ratio = bad as f64 / from as f64;
         for j in 1..FINE_STEPS {
+            let fine = move |_: usize| 0.8 + 0.2 * j as f64 / FINE_STEPS as f64;
             let faces = ((from as f64 * ratio.powf(j as f64 / FINE_STEPS as f64)) as usize)
                 .clamp(bad + 1, from.saturating_sub(1).max(bad + 1));
             if faces >= simp.face_count() {
                 continue;
             }
-            let Some(m) = probe(&mut simp, faces)? else {
+            let Some(m) = probe(&mut simp, faces, &fine, true)? else {
                 break;
             };
             if m.2 > max_error {
@@ -255,5 +294,43 @@ mod tests {
             simplify_within_error(&mesh, &[], &opts, f64::NAN, ErrorStat::Mean, &options())
                 .is_err()
         );
+    }
+
+    #[test]
+    fn progress_never_decreases_and_cancels() {
+        let mesh = shapes::icosphere(4, 1.0);
+        let opts = SimplifyOptions::default().faces(0);
+        let mut seen = Vec::new();
+        let b = simplify_within_error_with_progress(
+            &mesh,
+            &[],
+            &opts,
+            0.002,
+            ErrorStat::Mean,
+            &options(),
+            &mut |f| {
+                seen.push(f);
+                true
+            },
+        )
+        .unwrap();
+        assert!(b.error <= 0.002);
+        assert!(seen.windows(2).all(|w| w[0] <= w[1]), "{seen:?}");
+        assert!(seen.iter().all(|f| (0.0..=1.0).contains(f)));
+        assert!(seen.len() > 3);
+        let mut calls = 0;
+        let r = simplify_within_error_with_progress(
+            &mesh,
+            &[],
+            &opts,
+            0.002,
+            ErrorStat::Mean,
+            &options(),
+            &mut |_| {
+                calls += 1;
+                calls < 3
+            },
+        );
+        assert!(matches!(r, Err(Error::Cancelled)), "{r:?}");
     }
 }

@@ -712,6 +712,24 @@ typedef struct densify_simplify_options {
      * instead. Default: 0.01.
      */
     double uv_weight;
+    /**
+     * Error bound: when > 0, the result is the coarsest one found whose Metro error
+     * (`metro_error_stat`, relative to the bounding-box diagonal, the larger of the
+     * two directions) stays at most this, and the face budget above becomes a floor
+     * (set `target_faces` to 1 for none). The result's measured error is in
+     * `densify_simplify_stats.metro_error`. Costs two simplifications and about 20
+     * Metro comparisons. Default: 0 (off). Appended with the next two fields.
+     */
+    double max_metro_error;
+    /**
+     * The statistic `max_metro_error` bounds: 0 mean (default), 1 RMS, 2 the sampled
+     * Hausdorff distance (reads low with few samples).
+     */
+    uint32_t metro_error_stat;
+    /**
+     * Metro samples per direction for `max_metro_error`; 0 (the default) means 50 000.
+     */
+    uint64_t metro_samples;
 } densify_simplify_options;
 
 /**
@@ -751,6 +769,11 @@ typedef struct densify_simplify_stats {
      * why.
      */
     bool target_reached;
+    /**
+     * With `max_metro_error`: the result's measured error (relative to the diagonal);
+     * otherwise -1. Appended: a caller whose `size` ends before it does not get it.
+     */
+    double metro_error;
 } densify_simplify_stats;
 
 #ifdef __cplusplus

@@ -5,6 +5,8 @@ use super::ffi::{self, Versioned};
 use super::mesh::densify_mesh;
 use super::status::{guard, guard_value, Failure};
 use super::{densify_progress_fn, densify_status, Progress};
+use crate::metro::{FaceSampling, MetroOptions, Sampling};
+use crate::simplify::bounded::{simplify_within_error_with_progress, ErrorStat};
 use crate::simplify::{simplify_with_progress, FreezeMode, Simplified, SimplifyOptions, Target};
 use std::ffi::{c_char, c_void, CString};
 
@@ -49,6 +51,18 @@ pub struct densify_simplify_options {
     /// geometric deviation of this many bounding-box diagonals; 0 interpolates UVs
     /// instead. Default: 0.01.
     pub uv_weight: f64,
+    /// Error bound: when > 0, the result is the coarsest one found whose Metro error
+    /// (`metro_error_stat`, relative to the bounding-box diagonal, the larger of the
+    /// two directions) stays at most this, and the face budget above becomes a floor
+    /// (set `target_faces` to 1 for none). The result's measured error is in
+    /// `densify_simplify_stats.metro_error`. Costs two simplifications and about 20
+    /// Metro comparisons. Default: 0 (off). Appended with the next two fields.
+    pub max_metro_error: f64,
+    /// The statistic `max_metro_error` bounds: 0 mean (default), 1 RMS, 2 the sampled
+    /// Hausdorff distance (reads low with few samples).
+    pub metro_error_stat: u32,
+    /// Metro samples per direction for `max_metro_error`; 0 (the default) means 50 000.
+    pub metro_samples: u64,
 }
 
 // SAFETY: repr(C), `size: usize` first; integers, doubles, a C bool, a nullable
@@ -69,6 +83,9 @@ unsafe impl Versioned for densify_simplify_options {
             seam_weight: d.seam_weight,
             normal_weight: d.normal_weight,
             uv_weight: d.uv_weight,
+            max_metro_error: 0.0,
+            metro_error_stat: 0,
+            metro_samples: 0,
         }
     }
 }
@@ -97,6 +114,12 @@ pub(crate) fn to_options(
         return Err(Failure::arg(format!(
             "`max_error` is {}; it must be >= 0",
             o.max_error
+        )));
+    }
+    if !(o.max_metro_error.is_finite() && o.max_metro_error >= 0.0) {
+        return Err(Failure::arg(format!(
+            "`max_metro_error` is {}; it must be >= 0",
+            o.max_metro_error
         )));
     }
     if !(o.boundary_weight.is_finite() && o.boundary_weight >= 0.0) {
@@ -147,7 +170,7 @@ pub struct densify_simplified {
 }
 
 impl densify_simplified {
-    fn new(s: Simplified) -> densify_simplified {
+    fn new(s: Simplified, metro_error: Option<f64>) -> densify_simplified {
         let frozen_faces = (0..s.frozen.len() as u32)
             .filter(|&f| s.frozen[f as usize])
             .collect();
@@ -160,6 +183,7 @@ impl densify_simplified {
             collapses: s.collapses,
             max_collapse_cost: s.error,
             target_reached: s.target_reached,
+            metro_error: metro_error.unwrap_or(-1.0),
         };
         densify_simplified {
             reason: s
@@ -195,6 +219,9 @@ pub struct densify_simplify_stats {
     /// Whether `faces_out <= target_faces`; if not, `densify_simplified_reason` says
     /// why.
     pub target_reached: bool,
+    /// With `max_metro_error`: the result's measured error (relative to the diagonal);
+    /// otherwise -1. Appended: a caller whose `size` ends before it does not get it.
+    pub metro_error: f64,
 }
 
 // SAFETY: repr(C), `size: usize` first; only written.
@@ -246,9 +273,51 @@ pub unsafe extern "C" fn densify_simplify(
             let span = p.faces_in.saturating_sub(p.target).max(1) as f64;
             progress.report(p.faces_in.saturating_sub(p.faces) as f64 / span)
         };
-        let s = simplify_with_progress(m, &flags, &opts, &mut report)?;
+        let (s, metro_error) = if o.max_metro_error > 0.0 {
+            let stat = match o.metro_error_stat {
+                0 => ErrorStat::Mean,
+                1 => ErrorStat::Rms,
+                2 => ErrorStat::Max,
+                v => {
+                    return Err(Failure::arg(format!(
+                        "`metro_error_stat` is {v}; it must be 0 (mean), 1 (RMS) or 2 (max)"
+                    )))
+                }
+            };
+            let metro = MetroOptions {
+                samples: Some(if o.metro_samples == 0 {
+                    50_000
+                } else {
+                    o.metro_samples
+                }),
+                sampling: Sampling {
+                    vertices: false,
+                    edges: false,
+                    faces: true,
+                },
+                face_sampling: FaceSampling::Stratified { seed: 0 },
+                ..MetroOptions::default()
+            };
+            let b = simplify_within_error_with_progress(
+                m,
+                &flags,
+                &opts,
+                o.max_metro_error,
+                stat,
+                &metro,
+                &mut |f| progress.report(f),
+            )?;
+            (b.simplified, Some(b.error))
+        } else {
+            (simplify_with_progress(m, &flags, &opts, &mut report)?, None)
+        };
         // SAFETY: checked non-NULL, writable per the contract.
-        unsafe { ffi::write_out(out, ffi::into_handle(densify_simplified::new(s))) };
+        unsafe {
+            ffi::write_out(
+                out,
+                ffi::into_handle(densify_simplified::new(s, metro_error)),
+            )
+        };
         Ok(())
     })
 }

@@ -498,6 +498,58 @@ static bool cancel_at_half(void *user, double fraction) {
     return fraction < 0.5;
 }
 
+/* The error-bounded mode: validation, a real bounded run, and callers built against
+ * the header before these fields. */
+static void test_simplify_error_bound(void) {
+    densify_mesh *m = grid(41, 1); /* 3200 faces, curved */
+    densify_simplified *s = (densify_simplified *)SENTINEL;
+    densify_simplify_options o = densify_simplify_options_default();
+    CHECK(o.max_metro_error == 0 && o.metro_error_stat == 0 && o.metro_samples == 0);
+    o.max_metro_error = NAN;
+    CHECK_FAIL(densify_simplify(m, NULL, &o, &s), DENSIFY_ERROR_INVALID_ARGUMENT, "max_metro_error");
+    o.max_metro_error = 0.002;
+    o.metro_error_stat = 7;
+    CHECK_FAIL(densify_simplify(m, NULL, &o, &s), DENSIFY_ERROR_INVALID_ARGUMENT, "metro_error_stat");
+    CHECK(s == (densify_simplified *)SENTINEL);
+    o.metro_error_stat = 0;
+    o.metro_samples = 20000;
+    o.target_faces = 1; /* no floor */
+    CHECK(densify_simplify(m, NULL, &o, &s) == DENSIFY_OK);
+    densify_simplify_stats st;
+    memset(&st, 0, sizeof st);
+    st.size = sizeof st;
+    CHECK(densify_simplified_stats(s, &st) == DENSIFY_OK);
+    CHECK(st.metro_error > 0 && st.metro_error <= 0.002);
+    CHECK(st.faces_out < 800 && st.faces_out == densify_mesh_face_count(densify_simplified_mesh(s)));
+    /* A looser bound gives fewer faces. */
+    densify_simplified *s2 = NULL;
+    o.max_metro_error = 0.008;
+    CHECK(densify_simplify(m, NULL, &o, &s2) == DENSIFY_OK);
+    densify_simplify_stats st2;
+    memset(&st2, 0, sizeof st2);
+    st2.size = sizeof st2;
+    CHECK(densify_simplified_stats(s2, &st2) == DENSIFY_OK);
+    CHECK(st2.faces_out < st.faces_out && st2.metro_error <= 0.008);
+    /* Stats read through an older, shorter struct leave the new field alone. */
+    st2.metro_error = 123;
+    st2.size = offsetof(densify_simplify_stats, metro_error);
+    CHECK(densify_simplified_stats(s2, &st2) == DENSIFY_OK);
+    CHECK(st2.metro_error == 123);
+    densify_simplified_free(s2);
+    densify_simplified_free(s);
+    /* Options from before the bound (shorter size): a plain 10 % run, error -1. */
+    o = densify_simplify_options_default();
+    o.max_metro_error = 0.5; /* not read */
+    o.size = offsetof(densify_simplify_options, max_metro_error);
+    CHECK(densify_simplify(m, NULL, &o, &s) == DENSIFY_OK);
+    memset(&st, 0, sizeof st);
+    st.size = sizeof st;
+    CHECK(densify_simplified_stats(s, &st) == DENSIFY_OK);
+    CHECK(st.metro_error == -1 && st.faces_out <= 320 && st.faces_out >= 318);
+    densify_simplified_free(s);
+    densify_mesh_free(m);
+}
+
 static void test_simplify_and_metro(void) {
     densify_mesh *m = grid(21, 0); /* 800 faces, flat */
     densify_mesh *other = grid(5, 0);
@@ -713,6 +765,7 @@ int main(int argc, char **argv) {
     test_files(tmpdir);
     test_detect_and_frozen();
     test_simplify_and_metro();
+    test_simplify_error_bound();
     test_lod(tmpdir);
     test_threads();
     printf("misuse: %d passed, %d failed\n", passed, failed);

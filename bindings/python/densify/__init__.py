@@ -295,18 +295,35 @@ class Simplified:
             lib.densify_simplified_free(handle)
 
 
+_ERROR_STATS = {"mean": 0, "rms": 1, "max": 2}
+
+
 def simplify(mesh, target_faces=None, ratio=0.1, frozen_vertices=None, rings=1, frozen_faces=None,
-             strict_freeze=False, max_error=0.0, progress=None):
+             strict_freeze=False, max_error=0.0, progress=None, max_metro_error=None,
+             error_stat="mean", metro_samples=0):
     """Quadric edge collapse to ``target_faces`` (or ``ratio`` of the faces), keeping
     the n-ring faces around ``frozen_vertices`` (or the given ``frozen_faces``)
     bit-identical. ``progress(fraction) -> bool`` may cancel by returning False
-    (raises DensifyError with status DENSIFY_ERROR_CANCELLED)."""
+    (raises DensifyError with status DENSIFY_ERROR_CANCELLED).
+
+    With ``max_metro_error`` (a fraction of the bounding-box diagonal) the result is the
+    coarsest one found whose Metro ``error_stat`` ("mean", "rms" or "max") stays within
+    it; a given ``target_faces`` is then a floor (none when omitted), and
+    ``stats["metro_error"]`` holds the measured value."""
     o = lib.densify_simplify_options_default()
     if target_faces is not None:
         o.target_faces = target_faces
     o.target_ratio = ratio
     o.strict_freeze = strict_freeze
     o.max_error = max_error
+    if max_metro_error is not None:
+        if error_stat not in _ERROR_STATS:
+            raise ValueError(f"error_stat must be one of {sorted(_ERROR_STATS)}, got {error_stat!r}")
+        o.max_metro_error = max_metro_error
+        o.metro_error_stat = _ERROR_STATS[error_stat]
+        o.metro_samples = metro_samples
+        if target_faces is None:
+            o.target_faces = 1
     errors = []
     if progress is not None:
 

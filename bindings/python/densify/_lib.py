@@ -147,6 +147,9 @@ class SimplifyOptions(ctypes.Structure):
         ("seam_weight", ctypes.c_double),
         ("normal_weight", ctypes.c_double),
         ("uv_weight", ctypes.c_double),
+        ("max_metro_error", ctypes.c_double),
+        ("metro_error_stat", ctypes.c_uint32),
+        ("metro_samples", ctypes.c_uint64),
     ]
 
 
@@ -162,6 +165,7 @@ class SimplifyStats(ctypes.Structure):
         ("collapses", c_size),
         ("max_collapse_cost", ctypes.c_double),
         ("target_reached", ctypes.c_bool),
+        ("metro_error", ctypes.c_double),
     ]
 
 

@@ -85,6 +85,20 @@ def test_simplify_keeps_frozen_faces_and_budget():
     assert densify.metro(m, m)["hausdorff"] < 1e-12
 
 
+def test_simplify_within_a_metro_error():
+    m = grid(41, bump=0.2)  # 3200 faces
+    tight = densify.simplify(m, max_metro_error=0.002, metro_samples=20000)
+    loose = densify.simplify(m, max_metro_error=0.008, metro_samples=20000)
+    assert 0 < tight.stats["metro_error"] <= 0.002
+    assert 0 < loose.stats["metro_error"] <= 0.008
+    assert loose.stats["faces_out"] < tight.stats["faces_out"] < 800
+    floored = densify.simplify(m, target_faces=2000, max_metro_error=0.008, metro_samples=20000)
+    assert 1998 <= floored.stats["faces_out"] <= 2000
+    assert densify.simplify(m, target_faces=100).stats["metro_error"] == -1
+    with pytest.raises(ValueError):
+        densify.simplify(m, max_metro_error=0.01, error_stat="median")
+
+
 def test_progress_can_cancel_and_exceptions_propagate():
     m = grid(100, bump=0.1)  # 19602 faces: progress is reported every few thousand collapses
     seen = []

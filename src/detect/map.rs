@@ -21,7 +21,7 @@ use crate::Mesh;
 use rayon::prelude::*;
 
 /// Vertices per parallel work item.
-const CHUNK: usize = 1 << 15;
+const CHUNK: usize = 1 << 13;
 /// Every `STRIDE`-th candidate bounds the search radius.
 const STRIDE: usize = 64;
 /// Cells per axis at most.

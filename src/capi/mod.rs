@@ -10,7 +10,7 @@
 //! - Fallible calls return [`densify_status`]; the message of the last failure on the
 //!   calling thread is at [`densify_last_error_message`]. Outputs are written only on
 //!   success. NULL pointers, bad sizes and bad indices give a status, never a crash.
-//! - Every export runs through one panic boundary ([`status::guard`]): no Rust panic
+//! - Every export runs through one panic boundary (`status::guard`): no Rust panic
 //!   crosses into C.
 //! - Options and output structs are `#[repr(C)]` with a leading `size` field and a
 //!   `_default()` function. New fields are only appended, each at an offset at or

@@ -1,6 +1,6 @@
 //! Status codes, the thread-local last-error message and the panic boundary.
 //!
-//! Every export runs its body through [`guard`] (or [`guard_value`] for the few
+//! Every export runs its body through `guard` (or `guard_value` for the few
 //! exports that return a plain value): a Rust panic is caught there and turned into
 //! [`densify_status::DENSIFY_ERROR_PANIC`], so no unwind ever crosses into C.
 

@@ -2,7 +2,8 @@
 //!
 //! Errors say whose fault they are: [`Error::Input`] and [`Error::Parse`] are problems
 //! with what the caller handed in, [`Error::Io`] is the environment, and
-//! [`Error::Unreachable`] is a request the algorithm could not satisfy.
+//! [`Error::Cancelled`] is a progress callback asking to stop. A budget the algorithm
+//! cannot reach is not an error: results say so (e.g. `Simplified::reason`).
 
 use std::path::PathBuf;
 

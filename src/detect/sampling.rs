@@ -168,7 +168,7 @@ pub struct Cloud {
 /// position-only proxy of `mesh` with about `clusters` vertices.
 ///
 /// 1. `clusters` seed vertices (a seeded random subset of `candidates`) grow regions by
-///    a multi-source breadth-first search over the mesh edges ([`grow_regions`]: every
+///    a multi-source breadth-first search over the mesh edges (`grow_regions`: every
 ///    vertex joins the region of a nearest seed in edge hops, ties to the seed drawn
 ///    first, which is what a FIFO search with the seeds queued in draw order gives); a
 ///    component without a seed becomes a region of its own. Only connectivity is used,

@@ -7,11 +7,11 @@
 //! - forward pass: h = tanh(W₁x + b₁), o = σ(W₂h + b₂);
 //! - loss: ½·mean over samples of ‖o − y‖², plus ½·λ·(‖W₁‖² + ‖W₂‖²) (weight decay on
 //!   weights, not biases); gradient by backpropagation;
-//! - minimiser: full-batch L-BFGS ([`super::lbfgs`]). MATLAB's `trainlm` (Levenberg–
+//! - minimiser: full-batch L-BFGS (`lod::lbfgs`). MATLAB's `trainlm` (Levenberg–
 //!   Marquardt) would need a dense solve with one unknown per weight (≈ 2000 for a
 //!   46-40-4 net) at every iteration; L-BFGS needs only gradients and reaches the same
 //!   kind of minimum of this small smooth problem;
-//! - Glorot-uniform initial weights from a seeded [`SplitMix64`]; output biases start
+//! - Glorot-uniform initial weights from a seeded `SplitMix64`; output biases start
 //!   at the logit of the mean target. A [`Model`] averages the outputs of networks
 //!   trained from several seeds, which removes most of the dependence on the
 //!   initialisation.

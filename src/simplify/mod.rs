@@ -36,7 +36,7 @@
 //! Faces that repeat a (welded) vertex are kept unchanged and lock their vertices;
 //! zero-area faces take part normally (they add no quadric and may not get worse);
 //! non-manifold and inconsistently oriented parts are locked. Fatal
-//! [`crate::mesh::validate`] findings (NaN coordinates, indices out of range, bad
+//! [`crate::mesh::validate()`] findings (NaN coordinates, indices out of range, bad
 //! attribute lengths) are refused with [`crate::Error::Input`].
 //!
 //! # Attributes

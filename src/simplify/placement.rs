@@ -3,7 +3,7 @@
 //!
 //! 1. The minimiser of Q̄ = Q_u + Q_w when A is regular (relative test, see
 //!    [`Quadric::optimum`]) and the point is not absurdly far from the edge (more than
-//!    [`FAR`] edge lengths from its midpoint, which only happens for nearly singular
+//!    `FAR` edge lengths from its midpoint, which only happens for nearly singular
 //!    systems and would create long spikes).
 //! 2. Else the minimiser on the segment u–w, when dᵀAd is not negligible.
 //! 3. Else the best of u, w and the midpoint.

@@ -16,11 +16,11 @@
 //! anything is allocated by it, so a PLY that announces 10¹² faces fails at once.
 //! Malformed input is an [`Error::Parse`] naming the file and, for text formats, the
 //! 1-based line. NaN or infinite coordinates are loaded as they are: [`validate`]
-//! reports them and algorithms reject them. [`write`] writes to a temporary file in
+//! reports them and algorithms reject them. [`write()`] writes to a temporary file in
 //! the target folder and renames it into place, so a failed write never leaves a
 //! partial file behind.
 //!
-//! [`validate`]: crate::mesh::validate
+//! [`validate`]: mod@crate::mesh::validate
 
 mod gltf;
 mod obj;
@@ -208,7 +208,7 @@ pub fn write(path: &Path, mesh: &Mesh) -> Result<()> {
     write_as(path, mesh, format)
 }
 
-/// Writes a mesh in a given format, atomically (see [`write`]).
+/// Writes a mesh in a given format, atomically (see [`write()`]).
 pub fn write_as(path: &Path, mesh: &Mesh, format: Format) -> Result<()> {
     let bytes = to_bytes(mesh, format)?;
     write_atomic(path, &bytes)

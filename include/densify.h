@@ -102,11 +102,11 @@ typedef enum densify_finding_kind {
  */
 typedef enum densify_interest_rule {
     /**
-     * A node with at least one short edge (the paper's rule; default).
+     * A node with at least one short edge (the paper's literal rule; marks most nodes).
      */
     DENSIFY_RULE_R1 = 0,
     /**
-     * A node all of whose edges are short.
+     * A node all of whose edges are short (the default, measured on the benchmark).
      */
     DENSIFY_RULE_R2 = 1,
 } densify_interest_rule;
@@ -242,7 +242,8 @@ typedef struct densify_detect_options {
      */
     uint32_t tessellation;
     /**
-     * A `densify_interest_rule` value (neural gas). Default: R1.
+     * A `densify_interest_rule` value (neural gas). Default: R2, as the library and
+     * the command line.
      */
     uint32_t rule;
     /**
@@ -258,7 +259,7 @@ typedef struct densify_detect_options {
      */
     size_t sparse_points;
     /**
-     * Training length in epochs (t_max = epochs * NS). Default: 20.
+     * Training length in epochs (t_max = epochs * NS). Default: 5.
      */
     double epochs;
     /**
@@ -711,6 +712,24 @@ typedef struct densify_simplify_options {
      * instead. Default: 0.01.
      */
     double uv_weight;
+    /**
+     * Error bound: when > 0, the result is the coarsest one found whose Metro error
+     * (`metro_error_stat`, relative to the bounding-box diagonal, the larger of the
+     * two directions) stays at most this, and the face budget above becomes a floor
+     * (set `target_faces` to 1 for none). The result's measured error is in
+     * `densify_simplify_stats.metro_error`. Costs two simplifications and about 20
+     * Metro comparisons. Default: 0 (off). Appended with the next two fields.
+     */
+    double max_metro_error;
+    /**
+     * The statistic `max_metro_error` bounds: 0 mean (default), 1 RMS, 2 the sampled
+     * Hausdorff distance (reads low with few samples).
+     */
+    uint32_t metro_error_stat;
+    /**
+     * Metro samples per direction for `max_metro_error`; 0 (the default) means 50 000.
+     */
+    uint64_t metro_samples;
 } densify_simplify_options;
 
 /**
@@ -750,6 +769,11 @@ typedef struct densify_simplify_stats {
      * why.
      */
     bool target_reached;
+    /**
+     * With `max_metro_error`: the result's measured error (relative to the diagonal);
+     * otherwise -1. Appended: a caller whose `size` ends before it does not get it.
+     */
+    double metro_error;
 } densify_simplify_stats;
 
 #ifdef __cplusplus

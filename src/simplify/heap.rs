@@ -90,7 +90,7 @@ struct Line([u128; D]);
 ///
 /// Layout: node `i` lives in slot `i + PAD` of an array of 64-byte lines, so the
 /// children `D·i + 1 ..= D·i + D` of node `i` are exactly line `i + 1`: every level a
-/// pop walks down touches one cache line. Slots past the last entry hold [`EMPTY`].
+/// pop walks down touches one cache line. Slots past the last entry hold a never-key.
 #[derive(Debug, Default)]
 pub struct Queue {
     lines: Vec<Line>,

@@ -1,7 +1,7 @@
 //! `densify simplify` end to end: the error-bounded mode.
 
-use densify::metro::{metro, FaceSampling, MetroOptions, Sampling};
-use densify::simplify::bounded::ErrorStat;
+use densify::metro::metro;
+use densify::simplify::bounded::{metro_options, ErrorStat};
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -52,16 +52,7 @@ fn max_error_bounds_the_measured_error() {
     // The written file measures what was reported (same seeded samples).
     let written = densify::mesh::io::read(&out).unwrap();
     assert_eq!(written.faces.len() as u64, fout);
-    let opts = MetroOptions {
-        samples: Some(20_000),
-        sampling: Sampling {
-            vertices: false,
-            edges: false,
-            faces: true,
-        },
-        face_sampling: FaceSampling::Stratified { seed: 0 },
-        ..MetroOptions::default()
-    };
+    let opts = metro_options(20_000);
     let r = metro(&mesh, &written, &opts).unwrap();
     let measured = ErrorStat::Mean.of(&r);
     assert!(

@@ -5,8 +5,7 @@ use super::ffi::{self, Versioned};
 use super::mesh::densify_mesh;
 use super::status::{guard, guard_value, Failure};
 use super::{densify_progress_fn, densify_status, Progress};
-use crate::metro::{FaceSampling, MetroOptions, Sampling};
-use crate::simplify::bounded::{simplify_within_error_with_progress, ErrorStat};
+use crate::simplify::bounded::{metro_options, simplify_within_error_with_progress, ErrorStat};
 use crate::simplify::{simplify_with_progress, FreezeMode, Simplified, SimplifyOptions, Target};
 use std::ffi::{c_char, c_void, CString};
 
@@ -284,20 +283,7 @@ pub unsafe extern "C" fn densify_simplify(
                     )))
                 }
             };
-            let metro = MetroOptions {
-                samples: Some(if o.metro_samples == 0 {
-                    50_000
-                } else {
-                    o.metro_samples
-                }),
-                sampling: Sampling {
-                    vertices: false,
-                    edges: false,
-                    faces: true,
-                },
-                face_sampling: FaceSampling::Stratified { seed: 0 },
-                ..MetroOptions::default()
-            };
+            let metro = metro_options(o.metro_samples);
             let b = simplify_within_error_with_progress(
                 m,
                 &flags,

@@ -20,7 +20,7 @@
 //! plus about log(F / result)/log(4/3) + 8 Metro comparisons.
 
 use super::{Simplified, Simplifier, SimplifyOptions};
-use crate::metro::{MetroOptions, MetroReport, Reference};
+use crate::metro::{FaceSampling, MetroOptions, MetroReport, Reference, Sampling};
 use crate::{Error, Mesh, Result};
 use serde::Serialize;
 
@@ -65,6 +65,29 @@ impl ErrorStat {
             ErrorStat::Rms => f.rms.max(b.rms),
             ErrorStat::Max => r.relative.hausdorff,
         }
+    }
+}
+
+/// Samples per direction of [`metro_options`] when none are given.
+pub const DEFAULT_METRO_SAMPLES: u64 = 50_000;
+
+/// The Metro settings the bound is measured with by default: `samples` (0:
+/// [`DEFAULT_METRO_SAMPLES`]) area-uniform stratified face samples per direction, the
+/// LOD builder's default sampling, whose mean and RMS are unbiased at any count.
+pub fn metro_options(samples: u64) -> MetroOptions {
+    MetroOptions {
+        samples: Some(if samples == 0 {
+            DEFAULT_METRO_SAMPLES
+        } else {
+            samples
+        }),
+        sampling: Sampling {
+            vertices: false,
+            edges: false,
+            faces: true,
+        },
+        face_sampling: FaceSampling::Stratified { seed: 0 },
+        ..MetroOptions::default()
     }
 }
 
@@ -227,20 +250,7 @@ mod tests {
     use crate::mesh::shapes;
 
     fn options() -> MetroOptions {
-        let (sampling, face_sampling) = (
-            crate::metro::Sampling {
-                vertices: false,
-                edges: false,
-                faces: true,
-            },
-            crate::metro::FaceSampling::Stratified { seed: 0 },
-        );
-        MetroOptions {
-            samples: Some(20_000),
-            sampling,
-            face_sampling,
-            ..MetroOptions::default()
-        }
+        metro_options(20_000)
     }
 
     #[test]

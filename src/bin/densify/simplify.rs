@@ -4,8 +4,7 @@
 
 use densify::detect;
 use densify::mesh::{frozen_faces, io, Topology};
-use densify::metro::{FaceSampling, MetroOptions, Sampling};
-use densify::simplify::bounded::{simplify_within_error, ErrorStat};
+use densify::simplify::bounded::{metro_options, simplify_within_error, ErrorStat};
 use densify::simplify::{simplify, SimplifyOptions};
 use densify::{Error, Result};
 use std::path::{Path, PathBuf};
@@ -35,7 +34,7 @@ pub struct Args {
     #[arg(long, default_value = "mean", value_name = "S")]
     error_stat: String,
     /// Metro samples per direction for --max-error.
-    #[arg(long, default_value_t = 50_000, value_name = "N")]
+    #[arg(long, default_value_t = densify::simplify::bounded::DEFAULT_METRO_SAMPLES, value_name = "N")]
     metro_samples: u64,
     /// JSON file with the vertices of interest: an array of input vertex indices, or an
     /// object with a `vertices` array (as `densify detect --json` prints). The n-ring
@@ -187,16 +186,7 @@ pub fn run(args: Args) -> Result<()> {
     let (out, bounded) = match args.max_error {
         None => (simplify(&mesh, &frozen, &opts)?, None),
         Some(e) => {
-            let metro = MetroOptions {
-                samples: Some(args.metro_samples),
-                sampling: Sampling {
-                    vertices: false,
-                    edges: false,
-                    faces: true,
-                },
-                face_sampling: FaceSampling::Stratified { seed: 0 },
-                ..MetroOptions::default()
-            };
+            let metro = metro_options(args.metro_samples);
             let b = simplify_within_error(&mesh, &frozen, &opts, e, stat, &metro)?;
             (b.simplified, Some((e, b.error, b.probes.len())))
         }

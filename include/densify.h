@@ -722,8 +722,8 @@ typedef struct densify_simplify_options {
      */
     double max_metro_error;
     /**
-     * The statistic `max_metro_error` bounds: 0 mean (default), 1 RMS, 2 the sampled
-     * Hausdorff distance (reads low with few samples).
+     * The statistic `max_metro_error` bounds: 0 mean (default), 1 RMS, 2 the
+     * Hausdorff distance (measured with Metro's mix of vertex, edge and face samples).
      */
     uint32_t metro_error_stat;
     /**

@@ -52,7 +52,7 @@ fn max_error_bounds_the_measured_error() {
     // The written file measures what was reported (same seeded samples).
     let written = densify::mesh::io::read(&out).unwrap();
     assert_eq!(written.faces.len() as u64, fout);
-    let opts = metro_options(20_000);
+    let opts = metro_options(20_000, ErrorStat::Mean);
     let r = metro(&mesh, &written, &opts).unwrap();
     let measured = ErrorStat::Mean.of(&r);
     assert!(

@@ -57,8 +57,8 @@ pub struct densify_simplify_options {
     /// `densify_simplify_stats.metro_error`. Costs two simplifications and about 20
     /// Metro comparisons. Default: 0 (off). Appended with the next two fields.
     pub max_metro_error: f64,
-    /// The statistic `max_metro_error` bounds: 0 mean (default), 1 RMS, 2 the sampled
-    /// Hausdorff distance (reads low with few samples).
+    /// The statistic `max_metro_error` bounds: 0 mean (default), 1 RMS, 2 the
+    /// Hausdorff distance (measured with Metro's mix of vertex, edge and face samples).
     pub metro_error_stat: u32,
     /// Metro samples per direction for `max_metro_error`; 0 (the default) means 50 000.
     pub metro_samples: u64,
@@ -283,7 +283,7 @@ pub unsafe extern "C" fn densify_simplify(
                     )))
                 }
             };
-            let metro = metro_options(o.metro_samples);
+            let metro = metro_options(o.metro_samples, stat);
             let b = simplify_within_error_with_progress(
                 m,
                 &flags,

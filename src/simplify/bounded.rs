@@ -39,8 +39,10 @@ pub enum ErrorStat {
     Mean,
     /// Root mean square distance, the larger of the two directions.
     Rms,
-    /// Sampled Hausdorff distance (the larger maximum). Sampling can only miss the
-    /// worst point, so it reads low; more samples tighten it.
+    /// Hausdorff distance (the larger maximum), measured with Metro's sample mix
+    /// (see [`metro_options`]), which includes every vertex and points along every
+    /// edge: there the farthest points of a simplification lie. On the bunny, bounds
+    /// of 0.2 % and 0.5 % read the same under a Metro run with 14× the samples.
     Max,
 }
 
@@ -72,22 +74,32 @@ impl ErrorStat {
 pub const DEFAULT_METRO_SAMPLES: u64 = 50_000;
 
 /// The Metro settings the bound is measured with by default: `samples` (0:
-/// [`DEFAULT_METRO_SAMPLES`]) area-uniform stratified face samples per direction, the
-/// LOD builder's default sampling, whose mean and RMS are unbiased at any count.
-pub fn metro_options(samples: u64) -> MetroOptions {
-    MetroOptions {
-        samples: Some(if samples == 0 {
-            DEFAULT_METRO_SAMPLES
-        } else {
-            samples
-        }),
-        sampling: Sampling {
-            vertices: false,
-            edges: false,
-            faces: true,
+/// [`DEFAULT_METRO_SAMPLES`]) face samples per direction, area-uniform and stratified
+/// for the mean and RMS (the LOD builder's default: unbiased at any count), and Metro's
+/// own mix for the maximum (every vertex and points along every edge besides lattice
+/// face points: the farthest points of a simplification sit on its vertices and edges,
+/// which face samples alone miss).
+pub fn metro_options(samples: u64, stat: ErrorStat) -> MetroOptions {
+    let samples = Some(if samples == 0 {
+        DEFAULT_METRO_SAMPLES
+    } else {
+        samples
+    });
+    match stat {
+        ErrorStat::Mean | ErrorStat::Rms => MetroOptions {
+            samples,
+            sampling: Sampling {
+                vertices: false,
+                edges: false,
+                faces: true,
+            },
+            face_sampling: FaceSampling::Stratified { seed: 0 },
+            ..MetroOptions::default()
         },
-        face_sampling: FaceSampling::Stratified { seed: 0 },
-        ..MetroOptions::default()
+        ErrorStat::Max => MetroOptions {
+            samples,
+            ..MetroOptions::default()
+        },
     }
 }
 
@@ -250,7 +262,7 @@ mod tests {
     use crate::mesh::shapes;
 
     fn options() -> MetroOptions {
-        metro_options(20_000)
+        metro_options(20_000, ErrorStat::Mean)
     }
 
     #[test]
@@ -303,6 +315,27 @@ mod tests {
         assert!(
             simplify_within_error(&mesh, &[], &opts, f64::NAN, ErrorStat::Mean, &options())
                 .is_err()
+        );
+    }
+
+    #[test]
+    fn a_max_bound_holds_under_denser_sampling() {
+        // Face samples alone read the bunny's maximum up to a quarter low; the mix with
+        // vertices and edges finds it.
+        let mesh = crate::sample::bunny();
+        let opts = SimplifyOptions::default().faces(0);
+        let m = metro_options(20_000, ErrorStat::Max);
+        let b = simplify_within_error(&mesh, &[], &opts, 0.004, ErrorStat::Max, &m).unwrap();
+        assert!(b.error <= 0.004 && b.simplified.faces_out < mesh.faces.len() / 10);
+        let dense = MetroOptions {
+            samples: Some(400_000),
+            ..MetroOptions::default()
+        };
+        let r = crate::metro::metro(&mesh, &b.simplified.mesh, &dense).unwrap();
+        assert!(
+            r.relative.hausdorff <= 0.004 * 1.01,
+            "{}",
+            r.relative.hausdorff
         );
     }
 

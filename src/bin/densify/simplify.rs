@@ -30,7 +30,8 @@ pub struct Args {
     /// stays within this fraction of the bounding-box diagonal, e.g. 0.001.
     #[arg(long, value_name = "E")]
     max_error: Option<f64>,
-    /// The error --max-error bounds: mean, rms or max (sampled Hausdorff).
+    /// The error --max-error bounds: mean, rms or max (Hausdorff, measured with Metro's
+    /// vertex, edge and face samples).
     #[arg(long, default_value = "mean", value_name = "S")]
     error_stat: String,
     /// Metro samples per direction for --max-error.
@@ -186,7 +187,7 @@ pub fn run(args: Args) -> Result<()> {
     let (out, bounded) = match args.max_error {
         None => (simplify(&mesh, &frozen, &opts)?, None),
         Some(e) => {
-            let metro = metro_options(args.metro_samples);
+            let metro = metro_options(args.metro_samples, stat);
             let b = simplify_within_error(&mesh, &frozen, &opts, e, stat, &metro)?;
             (b.simplified, Some((e, b.error, b.probes.len())))
         }

@@ -310,7 +310,11 @@ impl Topology {
                     if on_nm_edge[v as usize] {
                         return Some(v);
                     }
-                    // Union faces around v that share a second vertex w (the edge v–w).
+                    if let Some(one_fan) = single_fan(&t.faces, fs, v) {
+                        return (!one_fan).then_some(v);
+                    }
+                    // Degenerate faces or a very high valence: union faces around v that
+                    // share a second vertex w (the edge v–w).
                     parent.clear();
                     parent.extend(0..fs.len());
                     others.clear();
@@ -466,6 +470,43 @@ impl Topology {
     }
 }
 
+/// Whether the faces `fs` around `v` form one fan (connected through edges at `v`),
+/// for a vertex on no non-manifold edge: each face contributes the edge of its link
+/// (its two other corners), every link vertex is in at most two link edges, and one
+/// walk in both directions from the first face must reach them all. `None` when the
+/// walk does not apply (a face with a repeated corner, more than 32 faces).
+fn single_fan(faces: &[[u32; 3]], fs: &[u32], v: u32) -> Option<bool> {
+    const MAX: usize = 32;
+    if fs.len() > MAX {
+        return None;
+    }
+    let mut link = [[0u32; 2]; MAX];
+    for (l, &f) in link.iter_mut().zip(fs) {
+        let face = faces[f as usize];
+        let k = face.iter().position(|&x| x == v)?;
+        let (a, b) = (face[(k + 1) % 3], face[(k + 2) % 3]);
+        if a == v || b == v || a == b {
+            return None;
+        }
+        *l = [a, b];
+    }
+    let link = &link[..fs.len()];
+    let mut seen = 1u64;
+    for first in link[0] {
+        let mut x = first;
+        // The next unvisited face whose link edge holds `x`.
+        while let Some(j) = (0..link.len()).find(|&j| seen >> j & 1 == 0 && link[j].contains(&x)) {
+            seen |= 1 << j;
+            x = if link[j][0] == x {
+                link[j][1]
+            } else {
+                link[j][0]
+            };
+        }
+    }
+    Some(seen == (1u64 << link.len()) - 1)
+}
+
 /// Whether face `f` traverses `a -> b` (as opposed to `b -> a`).
 #[inline]
 fn directed(f: &[u32; 3], a: u32, b: u32) -> bool {
@@ -573,6 +614,87 @@ mod tests {
         assert_eq!(t.non_manifold_vertices, vec![0]);
         assert_eq!(t.component_count, 1);
         assert_eq!(t.boundary_loops.len(), 2);
+    }
+
+    #[test]
+    fn two_closed_fans_at_a_vertex_are_non_manifold() {
+        // Two cones sharing their apex 0 (two link cycles), and a cone with a fan
+        // hanging off its apex 7 (a cycle and a path): the counts of faces and edges
+        // cannot tell these from a manifold vertex, the fan walk must.
+        let pos = (0..13)
+            .map(|i| [i as f32, (i * i % 7) as f32, (i % 3) as f32])
+            .collect();
+        let faces = vec![
+            [0, 1, 2],
+            [0, 2, 3],
+            [0, 3, 1],
+            [0, 4, 5],
+            [0, 5, 6],
+            [0, 6, 4],
+            [7, 8, 9],
+            [7, 9, 10],
+            [7, 10, 8],
+            [7, 11, 12],
+        ];
+        let t = Topology::build(&Mesh::from_triangles(pos, faces)).unwrap();
+        assert!(t.non_manifold_edges.is_empty());
+        assert_eq!(t.non_manifold_vertices, vec![0, 7]);
+    }
+
+    #[test]
+    fn fan_walk_agrees_with_union_find() {
+        // Random triangle soups on 7 vertices: for every vertex on no non-manifold
+        // edge, one fan by the walk iff one component of faces joined by shared
+        // second vertices.
+        let mut state = 12345u64;
+        let mut next = |m: u32| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 33) % m as u64) as u32
+        };
+        for _ in 0..2000 {
+            let nf = 2 + next(9) as usize;
+            let faces: Vec<[u32; 3]> = (0..nf)
+                .map(|_| loop {
+                    let f = [next(7), next(7), next(7)];
+                    if f[0] != f[1] && f[1] != f[2] && f[0] != f[2] {
+                        break f;
+                    }
+                })
+                .collect();
+            for v in 0..7u32 {
+                let fs: Vec<u32> = (0..nf as u32)
+                    .filter(|&f| faces[f as usize].contains(&v))
+                    .collect();
+                if fs.is_empty() {
+                    continue;
+                }
+                let mut count = std::collections::HashMap::new();
+                for &f in &fs {
+                    for &w in &faces[f as usize] {
+                        if w != v {
+                            *count.entry(w).or_insert(0) += 1;
+                        }
+                    }
+                }
+                if count.values().any(|&c| c > 2) {
+                    continue; // a non-manifold edge v–w: decided before the walk
+                }
+                let mut parent: Vec<usize> = (0..fs.len()).collect();
+                for i in 0..fs.len() {
+                    for j in 0..i {
+                        let (a, b) = (&faces[fs[i] as usize], &faces[fs[j] as usize]);
+                        if a.iter().any(|&w| w != v && b.contains(&w)) {
+                            union(&mut parent, i, j);
+                        }
+                    }
+                }
+                let root = find(&mut parent, 0);
+                let one = (0..fs.len()).all(|i| find(&mut parent, i) == root);
+                assert_eq!(single_fan(&faces, &fs, v), Some(one), "{faces:?} at {v}");
+            }
+        }
     }
 
     #[test]

@@ -272,21 +272,35 @@ impl Topology {
     }
 
     fn classify_edges(&mut self) {
-        for e in 0..self.edges.len() as u32 {
-            let fs = self.edge_faces(e);
-            match fs.len() {
-                1 => self.boundary_edges.push(e),
-                2 => {
-                    let [a, b] = self.edges[e as usize];
-                    let d0 = directed(&self.faces[fs[0] as usize], a, b);
-                    let d1 = directed(&self.faces[fs[1] as usize], a, b);
-                    if d0 == d1 {
-                        self.inconsistent_edges.push(e);
+        // 0 manifold, 1 boundary, 2 inconsistent, 3 non-manifold; per edge in parallel,
+        // the lists collected in edge order.
+        let t = &*self;
+        let kind: Vec<u8> = (0..t.edges.len() as u32)
+            .into_par_iter()
+            .with_min_len(VERTEX_CHUNK)
+            .map(|e| {
+                let fs = t.edge_faces(e);
+                match fs.len() {
+                    1 => 1,
+                    2 => {
+                        let [a, b] = t.edges[e as usize];
+                        let d0 = directed(&t.faces[fs[0] as usize], a, b);
+                        let d1 = directed(&t.faces[fs[1] as usize], a, b);
+                        2 * u8::from(d0 == d1)
                     }
+                    _ => 3,
                 }
-                _ => self.non_manifold_edges.push(e),
-            }
-        }
+            })
+            .collect();
+        let list = |k: u8| -> Vec<u32> {
+            (0..kind.len() as u32)
+                .into_par_iter()
+                .filter(|&e| kind[e as usize] == k)
+                .collect()
+        };
+        self.boundary_edges = list(1);
+        self.inconsistent_edges = list(2);
+        self.non_manifold_edges = list(3);
     }
 
     fn find_non_manifold_vertices(&mut self) {

@@ -242,9 +242,13 @@ pub fn simplify_within_error_with_progress(
         },
         None => {
             // Nothing measured within the bound: the input, unchanged.
-            let simp = Simplifier::new(mesh, frozen_faces, opts)?;
+            let mut simplified = Simplifier::new(mesh, frozen_faces, opts)?.snapshot();
+            // Its budget is what it has: the bound asked for no fewer faces.
+            simplified.target = simplified.faces_out;
+            simplified.target_reached = true;
+            simplified.reason = None;
             Bounded {
-                simplified: simp.snapshot(),
+                simplified,
                 report: None,
                 error: 0.0,
                 probes,
@@ -312,6 +316,7 @@ mod tests {
         .unwrap();
         assert_eq!(b.simplified.faces_out, n);
         assert!(b.report.is_none() && b.error == 0.0);
+        assert!(b.simplified.target_reached && b.simplified.target == n);
         assert!(
             simplify_within_error(&mesh, &[], &opts, f64::NAN, ErrorStat::Mean, &options())
                 .is_err()

@@ -10,6 +10,8 @@
 //! 1. The input's Metro index and forward samples are built once.
 //! 2. Coarse pass: one chain, measured at F·(3/4)^k faces down to the floor (the face
 //!    budget of the options); it stops at the first count whose error exceeds the bound.
+//!    Each snapshot is measured on another thread while the chain goes on to the next
+//!    count (one probe ahead; only measured probes decide).
 //! 3. Fine pass: a second chain, run unmeasured to the last count within the bound, then
 //!    measured at [`FINE_STEPS`] geometrically spaced counts towards the first count
 //!    beyond it; the last count within the bound is the result.
@@ -168,14 +170,13 @@ pub fn simplify_within_error_with_progress(
     let mut probes = Vec::new();
     let span = input.saturating_sub(floor).max(1) as f64;
     let mut done = 0.0f64;
-    // Runs `simp` down to `faces` and, with `measure`, measures; `None` when not
-    // measured or when it cannot get below the faces it already has. `share(faces)`
-    // maps a face count to the fraction done.
-    let mut probe = |simp: &mut Simplifier,
-                     faces: usize,
-                     share: &dyn Fn(usize) -> f64,
-                     measure: bool|
-     -> Result<Option<Measured>> {
+    // Runs `simp` down to `faces` and takes a snapshot; `None` when it cannot get
+    // below the faces it already has. `share(faces)` maps a face count to the fraction
+    // done.
+    let mut advance = |simp: &mut Simplifier,
+                       faces: usize,
+                       share: &dyn Fn(usize) -> f64|
+     -> Result<Option<Simplified>> {
         let before = simp.face_count();
         simp.run_to(faces, &mut |p| {
             done = done.max(share(p.faces));
@@ -185,37 +186,54 @@ pub fn simplify_within_error_with_progress(
         if !progress(done) {
             return Err(Error::Cancelled);
         }
-        if !measure || simp.face_count() >= before {
-            return Ok(None);
-        }
-        let s = simp.snapshot();
+        Ok((simp.face_count() < before).then(|| simp.snapshot()))
+    };
+    let measure = |s: &Simplified| -> Result<(MetroReport, f64)> {
         let r = reference.compare_using(&s.mesh, &samples, metro)?;
         let e = stat.of(&r);
-        probes.push((s.faces_out, e));
-        Ok(Some((s, r, e)))
+        Ok((r, e))
     };
-    // 2. Coarse pass.
+    let coarse = |f: usize| 0.8 * input.saturating_sub(f) as f64 / span;
+    let step = |faces: usize| ((faces as f64 * COARSE_STEP) as usize).max(floor);
+    // 2. Coarse pass, one probe ahead: while a snapshot is measured on another thread,
+    // the chain goes on to the next count. Only measured probes decide, so the result
+    // does not depend on the timing.
     let mut good: Option<Measured> = None;
     let mut bad: Option<usize> = None;
-    let mut faces = input;
-    while faces > floor {
-        faces = ((faces as f64 * COARSE_STEP) as usize).max(floor);
-        let coarse = |f: usize| 0.8 * input.saturating_sub(f) as f64 / span;
-        let Some(m) = probe(&mut simp, faces, &coarse, true)? else {
-            break;
-        };
-        if m.2 > max_error {
-            bad = Some(m.0.faces_out);
+    let mut current = if input > floor {
+        advance(&mut simp, step(input), &coarse)?
+    } else {
+        None
+    };
+    while let Some(s) = current.take() {
+        let slot = std::sync::Mutex::new(None);
+        let following = rayon::in_place_scope(|scope| {
+            let (s, slot, measure) = (&s, &slot, &measure);
+            scope.spawn(move |_| {
+                let m = measure(s);
+                *slot.lock().unwrap_or_else(|p| p.into_inner()) = Some(m);
+            });
+            if s.faces_out > floor {
+                advance(&mut simp, step(s.faces_out), &coarse)
+            } else {
+                Ok(None)
+            }
+        })?;
+        let measured = slot.into_inner().unwrap_or_else(|p| p.into_inner());
+        let (r, e) = measured.ok_or_else(|| Error::input("a Metro probe did not run"))??;
+        probes.push((s.faces_out, e));
+        if e > max_error {
+            bad = Some(s.faces_out);
             break;
         }
-        faces = m.0.faces_out;
-        good = Some(m);
+        good = Some((s, r, e));
+        current = following;
     }
     // 3. Fine pass between the last good count (or the input) and the first bad one.
     if let Some(bad) = bad {
         let from = good.as_ref().map_or(input, |g| g.0.faces_out);
         let mut simp = Simplifier::new(mesh, frozen_faces, opts)?;
-        probe(&mut simp, from, &|_| 0.8, false)?;
+        advance(&mut simp, from, &|_| 0.8)?;
         let ratio = bad as f64 / from as f64;
         for j in 1..FINE_STEPS {
             let fine = move |_: usize| 0.8 + 0.2 * j as f64 / FINE_STEPS as f64;
@@ -224,13 +242,15 @@ pub fn simplify_within_error_with_progress(
             if faces >= simp.face_count() {
                 continue;
             }
-            let Some(m) = probe(&mut simp, faces, &fine, true)? else {
+            let Some(s) = advance(&mut simp, faces, &fine)? else {
                 break;
             };
-            if m.2 > max_error {
+            let (r, e) = measure(&s)?;
+            probes.push((s.faces_out, e));
+            if e > max_error {
                 break;
             }
-            good = Some(m);
+            good = Some((s, r, e));
         }
     }
     Ok(match good {
@@ -342,6 +362,28 @@ mod tests {
             "{}",
             r.relative.hausdorff
         );
+    }
+
+    #[test]
+    fn runs_repeat_exactly_on_any_thread_count() {
+        let mesh = shapes::icosphere(4, 1.0);
+        let opts = SimplifyOptions::default().faces(0);
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| {
+                    simplify_within_error(&mesh, &[], &opts, 0.002, ErrorStat::Mean, &options())
+                        .unwrap()
+                })
+        };
+        let (a, b, c) = (run(1), run(2), run(2));
+        for x in [&b, &c] {
+            assert_eq!(x.probes, a.probes);
+            assert_eq!(x.simplified.mesh.positions, a.simplified.mesh.positions);
+            assert_eq!(x.simplified.mesh.faces, a.simplified.mesh.faces);
+        }
     }
 
     #[test]

@@ -34,7 +34,7 @@ use super::levels::{self, FaceRange, LevelSpec};
 use super::predictor::{FaceSource, Predictor};
 use crate::detect::{Detection, Detector, NgDetector, NgOptions};
 use crate::mesh::{vertex_rings, Topology};
-use crate::metro::{FaceSampling, MetroOptions, MetroReport, Reference, Sampling};
+use crate::metro::{MetroOptions, MetroReport, Reference};
 use crate::simplify::{Simplified, Simplifier, SimplifyOptions};
 use crate::{Error, Mesh, Result};
 use serde::Serialize;
@@ -58,45 +58,7 @@ pub const MAX_FROZEN_SHARE: f64 = 0.5;
 /// BENCHMARKS.md has the table.
 pub const DEFAULT_METRO_SAMPLES: u64 = 50_000;
 
-/// How [`build`] samples the surfaces for Metro.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum MetroSampling {
-    /// Area-uniform stratified face samples only (vcglib's stratified Monte Carlo,
-    /// seed 0): unbiased mean and RMS at any sample count. The default.
-    #[default]
-    Uniform,
-    /// Metro's own mix: every vertex, equally spaced edge points, lattice face points.
-    Metro,
-}
-
-impl MetroSampling {
-    /// The Metro settings of this choice.
-    pub fn options(self) -> (Sampling, FaceSampling) {
-        match self {
-            MetroSampling::Uniform => (
-                Sampling {
-                    vertices: false,
-                    edges: false,
-                    faces: true,
-                },
-                FaceSampling::Stratified { seed: 0 },
-            ),
-            MetroSampling::Metro => (Sampling::default(), FaceSampling::Lattice),
-        }
-    }
-
-    /// Parses `uniform` or `metro`.
-    pub fn parse(s: &str) -> Result<MetroSampling> {
-        match s.to_ascii_lowercase().as_str() {
-            "uniform" => Ok(MetroSampling::Uniform),
-            "metro" => Ok(MetroSampling::Metro),
-            _ => Err(Error::input(format!(
-                "unknown Metro sampling {s:?} (use uniform or metro)"
-            ))),
-        }
-    }
-}
+pub use crate::metro::MetroSampling;
 
 /// Settings of [`build`].
 #[derive(Debug, Clone)]

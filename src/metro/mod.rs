@@ -61,6 +61,47 @@ use sampling::{Plan, Surface};
 use serde::{Deserialize, Serialize};
 use stats::Accumulator;
 
+/// Where Metro's samples go: the choice of [`Sampling`] and [`FaceSampling`] the LOD
+/// builder and the error-bounded simplification offer.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MetroSampling {
+    /// Area-uniform stratified face samples only (vcglib's stratified Monte Carlo,
+    /// seed 0): unbiased mean and RMS at any sample count. The default.
+    #[default]
+    Uniform,
+    /// Metro's own mix: every vertex, equally spaced edge points, lattice face points.
+    Metro,
+}
+
+impl MetroSampling {
+    /// The Metro settings of this choice.
+    pub fn options(self) -> (Sampling, FaceSampling) {
+        match self {
+            MetroSampling::Uniform => (
+                Sampling {
+                    vertices: false,
+                    edges: false,
+                    faces: true,
+                },
+                FaceSampling::Stratified { seed: 0 },
+            ),
+            MetroSampling::Metro => (Sampling::default(), FaceSampling::Lattice),
+        }
+    }
+
+    /// Parses `uniform` or `metro`.
+    pub fn parse(s: &str) -> Result<MetroSampling> {
+        match s.to_ascii_lowercase().as_str() {
+            "uniform" => Ok(MetroSampling::Uniform),
+            "metro" => Ok(MetroSampling::Metro),
+            _ => Err(Error::input(format!(
+                "unknown Metro sampling {s:?} (use uniform or metro)"
+            ))),
+        }
+    }
+}
+
 /// Options of a Metro comparison. `MetroOptions::default()` is Metro's default run.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct MetroOptions {

@@ -22,7 +22,7 @@
 //! plus about log(F / result)/log(4/3) + 8 Metro comparisons.
 
 use super::{Simplified, Simplifier, SimplifyOptions};
-use crate::metro::{FaceSampling, MetroOptions, MetroReport, Reference, Sampling};
+use crate::metro::{MetroOptions, MetroReport, MetroSampling, Reference};
 use crate::{Error, Mesh, Result};
 use serde::Serialize;
 
@@ -82,26 +82,20 @@ pub const DEFAULT_METRO_SAMPLES: u64 = 50_000;
 /// face points: the farthest points of a simplification sit on its vertices and edges,
 /// which face samples alone miss).
 pub fn metro_options(samples: u64, stat: ErrorStat) -> MetroOptions {
-    let samples = Some(if samples == 0 {
-        DEFAULT_METRO_SAMPLES
-    } else {
-        samples
-    });
-    match stat {
-        ErrorStat::Mean | ErrorStat::Rms => MetroOptions {
-            samples,
-            sampling: Sampling {
-                vertices: false,
-                edges: false,
-                faces: true,
-            },
-            face_sampling: FaceSampling::Stratified { seed: 0 },
-            ..MetroOptions::default()
-        },
-        ErrorStat::Max => MetroOptions {
-            samples,
-            ..MetroOptions::default()
-        },
+    let (sampling, face_sampling) = match stat {
+        ErrorStat::Mean | ErrorStat::Rms => MetroSampling::Uniform,
+        ErrorStat::Max => MetroSampling::Metro,
+    }
+    .options();
+    MetroOptions {
+        samples: Some(if samples == 0 {
+            DEFAULT_METRO_SAMPLES
+        } else {
+            samples
+        }),
+        sampling,
+        face_sampling,
+        ..MetroOptions::default()
     }
 }
 

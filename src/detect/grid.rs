@@ -141,11 +141,7 @@ impl<'a> PointGrid<'a> {
                         let ci = self.cell_index([x, y, z]);
                         for &i in &self.items[self.start[ci] as usize..self.start[ci + 1] as usize]
                         {
-                            let p = self.pts[i as usize];
-                            let d = (p[0] - q[0]).powi(2)
-                                + (p[1] - q[1]).powi(2)
-                                + (p[2] - q[2]).powi(2);
-                            insert(&mut best, (d, i));
+                            insert(&mut best, (dist2(&self.pts[i as usize], q), i));
                         }
                     };
                     if on_shell {
@@ -171,12 +167,22 @@ impl<'a> PointGrid<'a> {
     }
 }
 
+/// Squared distance in f32, summed x, y, z: every exact search here compares with it,
+/// so their ties agree.
+#[inline]
+pub(crate) fn dist2(p: &[f32; 3], q: &[f32; 3]) -> f32 {
+    (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)
+}
+
+/// Whether `(distance, index)` `a` ranks before `b`: nearer, ties to the lower index.
+#[inline]
+pub(crate) fn closer(a: (f32, u32), b: (f32, u32)) -> bool {
+    a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
+}
+
 #[inline]
 fn insert<const K: usize>(best: &mut [Option<(f32, u32)>; K], cand: (f32, u32)) {
-    let better = |a: (f32, u32), b: Option<(f32, u32)>| match b {
-        None => true,
-        Some(b) => a.0 < b.0 || (a.0 == b.0 && a.1 < b.1),
-    };
+    let better = |a: (f32, u32), b: Option<(f32, u32)>| b.map_or(true, |b| closer(a, b));
     if !better(cand, best[K - 1]) {
         return;
     }

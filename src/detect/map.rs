@@ -16,7 +16,7 @@
 //! result equals a brute-force search, in O(V + P·cells) instead of a grid build over
 //! all V vertices.
 
-use super::grid::PointGrid;
+use super::grid::{closer, dist2, PointGrid};
 use crate::Mesh;
 use rayon::prelude::*;
 
@@ -37,12 +37,6 @@ pub fn nearest_vertices(mesh: &Mesh, candidates: &[u32], points: &[[f32; 3]]) ->
     out.sort_unstable();
     out.dedup();
     out
-}
-
-/// Squared distance as the grid computes it (f32, summed x, y, z), so ties agree.
-#[inline]
-fn dist2(p: &[f32; 3], q: &[f32; 3]) -> f32 {
-    (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)
 }
 
 /// The nearest candidate vertex of every point, in point order (`None` only when there
@@ -129,7 +123,6 @@ fn nearest_each(mesh: &Mesh, candidates: &[u32], points: &[[f32; 3]]) -> Vec<Opt
     }
     drop(fill);
     // 3. The sweep over the vertices.
-    let better = |a: (f32, u32), b: (f32, u32)| a.0 < b.0 || (a.0 == b.0 && a.1 < b.1);
     let none = (f32::INFINITY, u32::MAX);
     let best = candidates
         .par_chunks(CHUNK)
@@ -150,7 +143,7 @@ fn nearest_each(mesh: &Mesh, candidates: &[u32], points: &[[f32; 3]]) -> Vec<Opt
                 let ci = index(c);
                 for &i in &items[start[ci] as usize..start[ci + 1] as usize] {
                     let cand = (dist2(&q, &points[i as usize]), v);
-                    if better(cand, best[i as usize]) {
+                    if closer(cand, best[i as usize]) {
                         best[i as usize] = cand;
                     }
                 }
@@ -161,7 +154,7 @@ fn nearest_each(mesh: &Mesh, candidates: &[u32], points: &[[f32; 3]]) -> Vec<Opt
             || vec![none; points.len()],
             |mut a, b| {
                 for (x, y) in a.iter_mut().zip(b) {
-                    if better(y, *x) {
+                    if closer(y, *x) {
                         *x = y;
                     }
                 }

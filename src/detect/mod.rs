@@ -167,8 +167,11 @@ pub fn candidate_vertices(mesh: &Mesh) -> Result<Vec<u32>> {
             let mut bits = vec![0u64; words];
             for f in chunk {
                 for &v in f {
-                    let w = *mesh.weld.get(v as usize).unwrap_or(&v) as usize;
-                    if v as usize >= n || w >= n {
+                    if v as usize >= n {
+                        return None;
+                    }
+                    let w = mesh.weld_id(v) as usize;
+                    if w >= n {
                         return None;
                     }
                     bits[w >> 6] |= 1 << (w & 63);

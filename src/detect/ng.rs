@@ -33,8 +33,9 @@
 //! so the ranking, ties included, is the same as a full sort's (tested).
 //!
 //! The gas is single-threaded and seeded (ChaCha8); the surface samples are drawn on
-//! the other core meanwhile. The other stages run their per-element passes in parallel with results that do not depend on the split, so a
-//! seed gives bit-identical results on any machine and thread count.
+//! the other core meanwhile. The other stages run their per-element passes in parallel
+//! with results that do not depend on the split, so a seed gives bit-identical results
+//! on any machine and thread count.
 
 use super::graph::{self, InterestRule, Output, Tessellation};
 use super::sampling::{self, below, SparseCloud};

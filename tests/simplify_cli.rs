@@ -26,18 +26,21 @@ fn max_error_bounds_the_measured_error() {
     let mesh = densify::sample::bunny();
     densify::mesh::io::write(&input, &mesh).unwrap();
     let out = dir.join("out.ply");
-    let run = |extra: &[&str]| {
-        let r = bin()
+    // `densify simplify` on the bunny into `out`, with `extra` arguments.
+    let simplify = |extra: &[&str]| {
+        bin()
             .args([
                 "simplify",
                 input.to_str().unwrap(),
                 "-o",
                 out.to_str().unwrap(),
             ])
-            .args(["--json", "--metro-samples", "20000"])
             .args(extra)
             .output()
-            .unwrap();
+            .unwrap()
+    };
+    let run = |extra: &[&str]| {
+        let r = simplify(&[&["--json", "--metro-samples", "20000"], extra].concat());
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
         serde_json::from_slice::<serde_json::Value>(&r.stdout).unwrap()
     };
@@ -65,16 +68,7 @@ fn max_error_bounds_the_measured_error() {
     assert!((19_998..=20_000).contains(&f), "{v}");
     // A bad statistic is refused before anything is written.
     std::fs::remove_file(&out).unwrap();
-    let r = bin()
-        .args([
-            "simplify",
-            input.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-        ])
-        .args(["--max-error", "0.001", "--error-stat", "median"])
-        .output()
-        .unwrap();
+    let r = simplify(&["--max-error", "0.001", "--error-stat", "median"]);
     assert_eq!(r.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&r.stderr).contains("unknown error statistic"));
     assert!(!out.exists());

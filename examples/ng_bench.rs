@@ -8,33 +8,6 @@
 use densify::detect::sampling::SparseCloud;
 use densify::detect::{Detector, NgDetector, NgOptions};
 use densify::Mesh;
-use std::collections::HashMap;
-
-fn subdivide(m: &Mesh) -> Mesh {
-    let mut pos = m.positions.clone();
-    let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
-    let mut faces = Vec::with_capacity(m.faces.len() * 4);
-    let mut edge = |a: u32, b: u32, pos: &mut Vec<[f32; 3]>| {
-        let k = (a.min(b), a.max(b));
-        *mid.entry(k).or_insert_with(|| {
-            let (p, q) = (pos[a as usize], pos[b as usize]);
-            pos.push([
-                (p[0] + q[0]) / 2.0,
-                (p[1] + q[1]) / 2.0,
-                (p[2] + q[2]) / 2.0,
-            ]);
-            (pos.len() - 1) as u32
-        })
-    };
-    for f in &m.faces {
-        let [a, b, c] = *f;
-        let ab = edge(a, b, &mut pos);
-        let bc = edge(b, c, &mut pos);
-        let ca = edge(c, a, &mut pos);
-        faces.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
-    }
-    Mesh::from_triangles(pos, faces)
-}
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -69,7 +42,7 @@ fn main() -> densify::Result<()> {
         mesh.weld_by_position();
         for level in 0..=levels {
             if level > 0 {
-                mesh = subdivide(&Mesh::from_triangles(
+                mesh = densify::mesh::shapes::subdivide(&Mesh::from_triangles(
                     mesh.positions.clone(),
                     mesh.welded_faces(),
                 ));

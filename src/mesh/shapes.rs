@@ -4,6 +4,9 @@
 //! four at its edge midpoints, then every vertex projected onto the sphere (in f64,
 //! rounded to f32 once). Level k has 20·4^k faces and 10·4^k + 2 vertices; vertex
 //! numbering is the 12 icosahedron corners, then midpoints in order of creation.
+//!
+//! `subdivide`: the same 1-to-4 midpoint split of any mesh (no projection), which keeps
+//! the input vertices' indices (ground truth and frozen sets stay valid on the result).
 
 use super::Mesh;
 
@@ -48,30 +51,13 @@ pub fn icosphere(level: u32, radius: f64) -> Mesh {
         [9, 8, 1],
     ];
     for _ in 0..level {
-        let mut mid = std::collections::HashMap::new();
-        let mut nf = Vec::with_capacity(f.len() * 4);
-        for tri in &f {
-            let mut m = [0u32; 3];
-            for k in 0..3 {
-                let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                m[k] = *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                    let (p, q) = (v[a as usize], v[b as usize]);
-                    v.push([
-                        (p[0] + q[0]) / 2.0,
-                        (p[1] + q[1]) / 2.0,
-                        (p[2] + q[2]) / 2.0,
-                    ]);
-                    (v.len() - 1) as u32
-                });
-            }
-            nf.extend([
-                [tri[0], m[0], m[2]],
-                [tri[1], m[1], m[0]],
-                [tri[2], m[2], m[1]],
-                m,
-            ]);
-        }
-        f = nf;
+        f = split_faces(&mut v, &f, |p, q| {
+            [
+                (p[0] + q[0]) / 2.0,
+                (p[1] + q[1]) / 2.0,
+                (p[2] + q[2]) / 2.0,
+            ]
+        });
     }
     let pos = v
         .iter()
@@ -85,6 +71,53 @@ pub fn icosphere(level: u32, radius: f64) -> Mesh {
         })
         .collect();
     Mesh::from_triangles(pos, f)
+}
+
+/// One 1-to-4 midpoint subdivision of `mesh` (positions only, faces unwelded as
+/// given): the input vertices keep their indices, each edge's midpoint (rounded in f32)
+/// is appended in order of first use, and every face is replaced by its three corner
+/// triangles and the middle one, with the same orientation. Used to grow real meshes
+/// for the scaling benchmarks.
+pub fn subdivide(mesh: &Mesh) -> Mesh {
+    let mut pos = mesh.positions.clone();
+    let faces = split_faces(&mut pos, &mesh.faces, |p, q| {
+        [
+            (p[0] + q[0]) / 2.0,
+            (p[1] + q[1]) / 2.0,
+            (p[2] + q[2]) / 2.0,
+        ]
+    });
+    Mesh::from_triangles(pos, faces)
+}
+
+/// Splits every face of `faces` into four at its edge midpoints, appending each edge's
+/// midpoint `mid(p, q)` to `pos` in order of first use. Face (a, b, c) with midpoints
+/// m₀ = ab, m₁ = bc, m₂ = ca becomes (a, m₀, m₂), (b, m₁, m₀), (c, m₂, m₁), (m₀, m₁, m₂).
+fn split_faces<P: Copy>(
+    pos: &mut Vec<P>,
+    faces: &[[u32; 3]],
+    mid: impl Fn(&P, &P) -> P,
+) -> Vec<[u32; 3]> {
+    let mut at = std::collections::HashMap::new();
+    let mut out = Vec::with_capacity(faces.len() * 4);
+    for tri in faces {
+        let mut m = [0u32; 3];
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            m[k] = *at.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                let p = mid(&pos[a as usize], &pos[b as usize]);
+                pos.push(p);
+                (pos.len() - 1) as u32
+            });
+        }
+        out.extend([
+            [tri[0], m[0], m[2]],
+            [tri[1], m[1], m[0]],
+            [tri[2], m[2], m[1]],
+            m,
+        ]);
+    }
+    out
 }
 
 #[cfg(test)]
@@ -112,5 +145,51 @@ mod tests {
                 assert!(n[0] * c[0] as f64 + n[1] * c[1] as f64 + n[2] * c[2] as f64 > 0.0);
             }
         }
+    }
+
+    #[test]
+    fn subdivide_keeps_the_input_vertices_and_shares_midpoints() {
+        // Two triangles on the square [0,2]²; the diagonal 0–2 is shared.
+        let m = Mesh::from_triangles(
+            vec![
+                [0.0, 0.0, 0.0],
+                [2.0, 0.0, 0.0],
+                [2.0, 2.0, 0.0],
+                [0.0, 2.0, 0.0],
+            ],
+            vec![[0, 1, 2], [0, 2, 3]],
+        );
+        let s = subdivide(&m);
+        // Midpoints in order of first use: 01, 12, 20 (first face), then 23, 30.
+        assert_eq!(
+            s.positions,
+            vec![
+                [0.0, 0.0, 0.0],
+                [2.0, 0.0, 0.0],
+                [2.0, 2.0, 0.0],
+                [0.0, 2.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [2.0, 1.0, 0.0],
+                [1.0, 1.0, 0.0],
+                [1.0, 2.0, 0.0],
+                [0.0, 1.0, 0.0],
+            ]
+        );
+        assert_eq!(
+            s.faces,
+            vec![
+                [0, 4, 6],
+                [1, 5, 4],
+                [2, 6, 5],
+                [4, 5, 6],
+                [0, 6, 8],
+                [2, 7, 6],
+                [3, 8, 7],
+                [6, 7, 8],
+            ]
+        );
+        let t = Topology::build(&s).unwrap();
+        assert_eq!(t.boundary_edges.len(), 8);
+        assert!(t.non_manifold_vertices.is_empty());
     }
 }

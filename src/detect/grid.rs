@@ -9,6 +9,7 @@
 //! of every surface sample among the nodes) and for mapping nodes to mesh vertices.
 
 use rayon::prelude::*;
+use std::borrow::Cow;
 
 /// Points per parallel work item when building a grid.
 const CHUNK: usize = 1 << 14;
@@ -16,7 +17,7 @@ const CHUNK: usize = 1 << 14;
 /// A uniform grid over a point set.
 #[derive(Debug, Clone)]
 pub struct PointGrid<'a> {
-    pts: &'a [[f32; 3]],
+    pts: Cow<'a, [[f32; 3]]>,
     lo: [f64; 3],
     inv_h: f64,
     h: f64,
@@ -26,9 +27,10 @@ pub struct PointGrid<'a> {
 }
 
 impl<'a> PointGrid<'a> {
-    /// A grid with about `per_cell` points per cell of the bounding box volume.
-    /// Points must be finite.
-    pub fn new(pts: &'a [[f32; 3]], per_cell: f64) -> PointGrid<'a> {
+    /// A grid with about `per_cell` points per cell of the bounding box volume, over
+    /// borrowed or owned points. Points must be finite.
+    pub fn new(pts: impl Into<Cow<'a, [[f32; 3]]>>, per_cell: f64) -> PointGrid<'a> {
+        let pts: Cow<'a, [[f32; 3]]> = pts.into();
         // Minima and maxima do not depend on the order of evaluation, so the parallel
         // reduction gives the same box on any thread count.
         let (mut lo, mut hi) = pts
@@ -69,6 +71,7 @@ impl<'a> PointGrid<'a> {
         let dims = [0, 1, 2].map(|k| ((ext[k] / h).floor() as usize + 1).min(max_dim as usize + 1));
         let inv_h = 1.0 / h;
         let n_cells = dims[0] * dims[1] * dims[2];
+        let n = pts.len();
         let mut g = PointGrid {
             pts,
             lo,
@@ -76,9 +79,10 @@ impl<'a> PointGrid<'a> {
             h,
             dims,
             start: vec![0u32; n_cells + 1],
-            items: vec![0u32; pts.len()],
+            items: vec![0u32; n],
         };
-        let cell_of: Vec<u32> = pts
+        let cell_of: Vec<u32> = g
+            .pts
             .par_iter()
             .with_min_len(CHUNK)
             .map(|p| g.cell_index(g.cell(p)) as u32)

@@ -19,7 +19,8 @@
 //!    λ(t) = λ_i (λ_f/λ_i)^{t/t_max}; positions are accumulated in f64;
 //! 4. tessellate the nodes ([`super::graph`]: CHL graph from dense surface samples, or a
 //!    2D Delaunay), threshold at the mean edge length, pick interest nodes (R1/R2);
-//! 5. map interest nodes to their nearest input vertices ([`super::map`]).
+//! 5. map interest nodes to their nearest input vertices ([`super::map`]; the vertex
+//!    index is built while the gas trains).
 //!
 //! Exact speed-up (rank truncation): a node of rank ≥ K receives at most a fraction
 //! Σ_{k≥K} e^{−k/λ} / Σ_{k≥0} e^{−k/λ} = e^{−K/λ} of the step's update mass. With
@@ -32,10 +33,10 @@
 //! only in the groups whose box is within the rank threshold. Keys carry the node index,
 //! so the ranking, ties included, is the same as a full sort's (tested).
 //!
-//! The gas is single-threaded and seeded (ChaCha8); the surface samples are drawn on
-//! the other core meanwhile. The other stages run their per-element passes in parallel
-//! with results that do not depend on the split, so a seed gives bit-identical results
-//! on any machine and thread count.
+//! The gas is single-threaded and seeded (ChaCha8); the surface samples are drawn and
+//! the vertex index of the mapping is built on the other core meanwhile. The other
+//! stages run their per-element passes in parallel with results that do not depend on
+//! the split, so a seed gives bit-identical results on any machine and thread count.
 
 use super::graph::{self, InterestRule, Output, Tessellation};
 use super::sampling::{self, below, SparseCloud};
@@ -588,21 +589,24 @@ impl Detector for NgDetector {
             truncation: o.truncation,
         };
         let t_cloud = start.elapsed().as_secs_f64();
-        // The surface samples do not depend on the gas: they are drawn on the other
-        // core while the (single-threaded) gas trains.
-        let (w, samples) = rayon::join(
+        // The surface samples and the vertex index of the mapping do not depend on the
+        // gas: they are built on the other core while the (single-threaded) gas trains.
+        let (w, (samples, vertex_index)) = rayon::join(
             || train(&data, &params),
-            || match o.tessellation {
-                Tessellation::Chl => sampling::surface_samples(
-                    mesh,
-                    o.samples_per_node * nodes,
-                    &cand,
-                    face_area.as_deref(),
-                )
-                .iter()
-                .map(to_unit)
-                .collect(),
-                Tessellation::Delaunay2d => Vec::new(),
+            || {
+                let samples: Vec<[f32; 3]> = match o.tessellation {
+                    Tessellation::Chl => sampling::surface_samples(
+                        mesh,
+                        o.samples_per_node * nodes,
+                        &cand,
+                        face_area.as_deref(),
+                    )
+                    .iter()
+                    .map(to_unit)
+                    .collect(),
+                    Tessellation::Delaunay2d => Vec::new(),
+                };
+                (samples, map::VertexIndex::new(mesh, &cand))
             },
         );
         let w = w?;
@@ -628,7 +632,7 @@ impl Detector for NgDetector {
             .collect();
         let picked: Vec<[f32; 3]> = interest.iter().map(|&i| world_nodes[i as usize]).collect();
         let t_graph = start.elapsed().as_secs_f64();
-        let vertices = map::nearest_vertices(mesh, &cand, &picked);
+        let vertices = vertex_index.nearest_vertices(&picked);
         let t_end = start.elapsed().as_secs_f64();
         log::debug!(
             "ng: cloud {:.1} ms, gas {:.1} ms, graph {:.1} ms, mapping {:.1} ms",

@@ -283,6 +283,20 @@ fn degenerate_and_non_manifold_faces_do_not_break_it() {
 }
 
 #[test]
+fn coordinates_near_the_f32_limit_stay_finite() {
+    // A sphere of radius 3e38 (f32::MAX is 3.4e38): collapsed to a tetrahedron, the
+    // optimal points of the last collapses lie past the f32 range, so the placement
+    // falls back to the edge and every output coordinate stays finite.
+    let m = densify::mesh::shapes::icosphere(3, 3e38);
+    for target in [4, 8, 100] {
+        let out = simplify(&m, &[], &SimplifyOptions::default().faces(target)).unwrap();
+        assert!(out.target_reached, "{target}: {:?}", out.reason);
+        // The checker refuses non-finite coordinates.
+        check_result(&m, &[], &out).unwrap();
+    }
+}
+
+#[test]
 fn uv_seam_stays_intact() {
     // 8×8 bumpy grid; the column x = ½ is a UV seam: faces left of it use the file
     // vertices, faces right of it use appended copies; the right half has u shifted by 1.

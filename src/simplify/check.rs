@@ -1,7 +1,8 @@
 //! Invariant checker for simplification results, used by the tests and available to
 //! callers who want to verify a result.
 //!
-//! Checked: every face index and origin is in range; no output face repeats a vertex;
+//! Checked: every face index and origin is in range; every coordinate, normal and UV is
+//! finite (when the input's are); no output face repeats a vertex;
 //! every frozen input face is present with the same corners (same input vertices in the
 //! same order) and bit-identical positions, normals and UVs; the face count stays
 //! within the reported numbers; and, when the input was manifold, the output is
@@ -24,6 +25,14 @@ pub fn check_result(input: &Mesh, frozen: &[bool], out: &Simplified) -> Result<(
         if o as usize >= input.positions.len() {
             return Err(format!("vertex {i}: origin {o} out of range"));
         }
+    }
+    let finite = |m: &Mesh| {
+        m.positions.iter().flatten().all(|c| c.is_finite())
+            && m.normals.iter().flatten().flatten().all(|c| c.is_finite())
+            && m.uvs.iter().flatten().flatten().all(|c| c.is_finite())
+    };
+    if finite(input) && !finite(m) {
+        return Err("a coordinate, normal or UV of the output is not finite".into());
     }
     for (i, f) in m.faces.iter().enumerate() {
         if f.iter().any(|&v| v as usize >= nv) {

@@ -4,7 +4,8 @@
 //! 1. The minimiser of Q̄ = Q_u + Q_w when A is regular (relative test, see
 //!    [`Quadric::optimum`]) and the point is not absurdly far from the edge (more than
 //!    `FAR` edge lengths from its midpoint, which only happens for nearly singular
-//!    systems and would create long spikes).
+//!    systems and would create long spikes), and every coordinate fits an `f32` (the
+//!    output's precision: near its largest values the optimum can lie past it).
 //! 2. Else the minimiser on the segment u–w, when dᵀAd is not negligible.
 //! 3. Else the best of u, w and the midpoint.
 //!
@@ -27,7 +28,8 @@ pub fn place(q: &Quadric, u: [f64; 3], w: [f64; 3]) -> ([f64; 3], f64) {
     ];
     if let Some(v) = q.optimum() {
         let off = sub(v, mid);
-        if dot(off, off) <= FAR * FAR * len2 {
+        let fits = v.iter().all(|c| c.abs() <= f32::MAX as f64);
+        if dot(off, off) <= FAR * FAR * len2 && fits {
             return (v, q.eval(v));
         }
     }
@@ -61,6 +63,20 @@ mod tests {
         let q = Quadric::from_plane([0.0, 0.0, 1.0], 0.0, 1.0);
         let (v, c) = place(&q, [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]);
         assert_eq!((v, c), ([0.0, 0.0, 0.0], 0.0));
+    }
+
+    #[test]
+    fn an_optimum_past_the_f32_range_falls_back_to_the_segment() {
+        // Planes x = 0 and y = 0 and z = c with c beyond f32::MAX: the optimum (0, 0, c)
+        // is 1 edge length from the edge's midpoint (within FAR) but cannot be stored.
+        let c = 1.5 * f32::MAX as f64;
+        let q = Quadric::from_plane([1.0, 0.0, 0.0], 0.0, 1.0)
+            .add(&Quadric::from_plane([0.0, 1.0, 0.0], 0.0, 1.0))
+            .add(&Quadric::from_plane([0.0, 0.0, 1.0], -c, 1.0));
+        let top = f32::MAX as f64;
+        let (v, _) = place(&q, [0.0, 0.0, 0.0], [0.0, 0.0, top]);
+        assert!(q.optimum().is_some_and(|o| o[2] > top));
+        assert_eq!(v, [0.0, 0.0, top]);
     }
 
     #[test]

@@ -147,6 +147,41 @@ fn rotate_and_move(p: [f32; 3]) -> [f32; 3] {
 }
 
 #[test]
+fn power_of_two_scalings_give_the_same_vertices_at_any_magnitude() {
+    // Scaling by 2^k is exact in f32 and f64 as long as no coordinate becomes subnormal
+    // (so the field's tiny heights are set to 0 first: every other coordinate is at
+    // least 2^-40), and every stage is scale-free: the normalised cloud, the
+    // decimation's relative tests, the mapping in the normalised frame. So the detected
+    // vertices must be the same bit for bit, also at 2^±80 (about 1e±24), where squared
+    // world distances leave the f32 range.
+    let mut mesh = spiky_field();
+    for p in &mut mesh.positions {
+        for c in p.iter_mut() {
+            if c.abs() < 2f32.powi(-40) {
+                *c = 0.0;
+            }
+        }
+    }
+    for cloud in [SparseCloud::RandomVertices, SparseCloud::Decimate] {
+        let det = NgDetector::new(NgOptions {
+            sparse_cloud: cloud,
+            ..options()
+        });
+        let base = det.detect(&mesh).unwrap();
+        assert!(base.vertices.len() > 1);
+        for k in [-80, -20, 20, 80] {
+            let s = 2f32.powi(k);
+            let mut m = mesh.clone();
+            for p in &mut m.positions {
+                *p = p.map(|v| v * s);
+            }
+            let d = det.detect(&m).unwrap();
+            assert_eq!(d.vertices, base.vertices, "{cloud:?} scaled by 2^{k}");
+        }
+    }
+}
+
+#[test]
 fn scale_and_rotation_change_almost_nothing() {
     // Scaling and rigid motions are undone by the normalisation only up to rounding, and
     // rounding matters: a flipped near-tie in the decimation order or in one ranking of

@@ -3,7 +3,9 @@
 //!
 //! [`VertexIndex`] buckets the candidate vertices in a uniform grid ([`PointGrid`]: a
 //! counting sort into cells, ring-by-ring queries with an exact stopping bound), so a
-//! query costs a few cells. The index does not depend on the points to map, so the
+//! query costs a few cells. Positions may be put in another frame first: the detector
+//! maps in its normalised frame (centroid at the origin, unit RMS radius), where the
+//! grid's `f32` squared distances neither overflow nor underflow at any mesh scale. The index does not depend on the points to map, so the
 //! detector builds it on the second core while the single-threaded gas trains, and the
 //! mapping after the gas is only the queries for the few interest nodes.
 
@@ -23,11 +25,16 @@ pub struct VertexIndex {
 }
 
 impl VertexIndex {
-    /// An index over `candidates` (ascending vertex indices of `mesh`, finite positions).
-    pub fn new(mesh: &Mesh, candidates: &[u32]) -> VertexIndex {
+    /// An index over `candidates` (ascending vertex indices of `mesh`, finite positions),
+    /// at their positions mapped by `frame` (queries must be in the same frame).
+    pub fn new(
+        mesh: &Mesh,
+        candidates: &[u32],
+        frame: impl Fn(&[f32; 3]) -> [f32; 3] + Sync,
+    ) -> VertexIndex {
         let pts: Vec<[f32; 3]> = candidates
             .par_iter()
-            .map(|&v| mesh.positions[v as usize])
+            .map(|&v| frame(&mesh.positions[v as usize]))
             .collect();
         VertexIndex {
             vertices: candidates.to_vec(),
@@ -73,7 +80,7 @@ mod tests {
             ],
             vec![[0, 1, 2]],
         );
-        let index = VertexIndex::new(&m, &[0, 1, 2]);
+        let index = VertexIndex::new(&m, &[0, 1, 2], |p| *p);
         let got = index.nearest_vertices(&[[0.9, 0.1, 0.0], [0.1, 0.0, 0.0], [1.2, 0.0, 0.0]]);
         assert_eq!(got, vec![0, 1]);
         // Equidistant from vertices 1 and 2 (0.52 each, vertex 0 at 0.72): the lower index.
@@ -81,7 +88,7 @@ mod tests {
         // (1, 9, 9) is 64 from vertex 3, which is no candidate, and 146, 162 and 163
         // from vertices 2, 1 and 0.
         assert_eq!(index.nearest_each(&[[1.0, 9.0, 9.0]]), [Some(2)]);
-        let none = VertexIndex::new(&m, &[]);
+        let none = VertexIndex::new(&m, &[], |p| *p);
         assert_eq!(none.nearest_each(&[[0.5, 0.5, 0.0]]), [None]);
         assert!(none.nearest_vertices(&[[0.5, 0.5, 0.0]]).is_empty());
     }
@@ -111,7 +118,7 @@ mod tests {
         pts.extend((0..50).map(|_| [0.5 + 0.01 * u(), 0.5 + 0.01 * u(), 0.0]));
         pts.push(pos[7]);
         pts.push([100.0, -50.0, 3.0]);
-        let got = VertexIndex::new(&m, &cand).nearest_each(&pts);
+        let got = VertexIndex::new(&m, &cand, |p| *p).nearest_each(&pts);
         for (p, g) in pts.iter().zip(&got) {
             let want = cand
                 .iter()

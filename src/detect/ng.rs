@@ -19,8 +19,8 @@
 //!    λ(t) = λ_i (λ_f/λ_i)^{t/t_max}; positions are accumulated in f64;
 //! 4. tessellate the nodes ([`super::graph`]: CHL graph from dense surface samples, or a
 //!    2D Delaunay), threshold at the mean edge length, pick interest nodes (R1/R2);
-//! 5. map interest nodes to their nearest input vertices ([`super::map`]; the vertex
-//!    index is built while the gas trains).
+//! 5. map interest nodes to their nearest input vertices, in the normalised frame
+//!    ([`super::map`]; the vertex index is built while the gas trains).
 //!
 //! Exact speed-up (rank truncation): a node of rank ≥ K receives at most a fraction
 //! Σ_{k≥K} e^{−k/λ} / Σ_{k≥0} e^{−k/λ} = e^{−K/λ} of the step's update mass. With
@@ -606,7 +606,7 @@ impl Detector for NgDetector {
                     .collect(),
                     Tessellation::Delaunay2d => Vec::new(),
                 };
-                (samples, map::VertexIndex::new(mesh, &cand))
+                (samples, map::VertexIndex::new(mesh, &cand, to_unit))
             },
         );
         let w = w?;
@@ -630,7 +630,7 @@ impl Detector for NgDetector {
                 ]
             })
             .collect();
-        let picked: Vec<[f32; 3]> = interest.iter().map(|&i| world_nodes[i as usize]).collect();
+        let picked: Vec<[f32; 3]> = interest.iter().map(|&i| unit_nodes[i as usize]).collect();
         let t_graph = start.elapsed().as_secs_f64();
         let vertices = vertex_index.nearest_vertices(&picked);
         let t_end = start.elapsed().as_secs_f64();

@@ -300,3 +300,54 @@ fn truncating_valid_files_at_every_length_never_panics() {
         assert!(r.is_ok(), "ASCII PLY cut at {cut} panicked");
     }
 }
+
+#[test]
+fn extreme_magnitudes_go_through_every_stage_with_finite_results() {
+    // Finite but extreme coordinates: tiny, huge, next to f32::MAX, subnormal, and a
+    // mix of tiny and huge. Every stage either works with finite results (checked by
+    // the simplifier's invariant checker, which refuses non-finite output) or says why.
+    use densify::detect::{Detector, NgDetector, NgOptions};
+    use densify::metro::{metro, MetroOptions};
+    use densify::simplify::{check::check_result, simplify, SimplifyOptions};
+    let sphere = densify::mesh::shapes::icosphere(3, 1.0);
+    let scaled = |s: &dyn Fn(usize) -> f32| {
+        let mut m = sphere.clone();
+        for (i, p) in m.positions.iter_mut().enumerate() {
+            *p = p.map(|c| c * s(i));
+        }
+        m
+    };
+    let cases = [
+        ("1e-30", scaled(&|_| 1e-30)),
+        ("1e30", scaled(&|_| 1e30)),
+        ("3e38", scaled(&|_| 3e38)),
+        ("subnormal", scaled(&|_| 1e-40)),
+        ("mixed", scaled(&|i| if i % 2 == 0 { 1e30 } else { 1e-30 })),
+    ];
+    for (name, m) in &cases {
+        for target in [4, m.faces.len() / 2] {
+            let out = simplify(m, &[], &SimplifyOptions::default().faces(target)).unwrap();
+            check_result(m, &[], &out).unwrap_or_else(|e| panic!("{name} {target}: {e}"));
+            if !out.target_reached {
+                assert!(out.reason.is_some(), "{name} {target}: no reason given");
+            }
+            if target > 4 {
+                match metro(m, &out.mesh, &MetroOptions::default()) {
+                    Ok(r) => assert!(r.forward.mean.is_finite(), "{name}: metro"),
+                    Err(e) => assert!(e.to_string().contains("area"), "{name}: {e}"),
+                }
+            }
+        }
+        let d = NgDetector::new(NgOptions {
+            nodes: 100,
+            ..NgOptions::default()
+        })
+        .detect(m)
+        .unwrap();
+        assert!(!d.vertices.is_empty(), "{name}: no interest vertex");
+        assert!(d.vertices.iter().all(|&v| (v as usize) < m.positions.len()));
+        for format in [io::Format::Obj, io::Format::Ply, io::Format::Glb] {
+            io::to_bytes(m, format).unwrap_or_else(|e| panic!("{name} {format:?}: {e}"));
+        }
+    }
+}

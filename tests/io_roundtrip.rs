@@ -228,6 +228,26 @@ fn failed_writes_leave_no_partial_or_temporary_file() {
     bad.faces.push([0, 1, 99]);
     assert!(io::write(&target, &bad).is_err());
     assert_eq!(std::fs::read(&target).unwrap(), b"old content");
+    // So is a NaN or an infinity, in every format, named with its vertex.
+    let mut nan = attributed();
+    nan.positions[2][1] = f32::NAN;
+    let mut inf = attributed();
+    inf.normals.as_mut().unwrap()[1][0] = f32::INFINITY;
+    let mut nan_uv = attributed();
+    nan_uv.uvs.as_mut().unwrap()[3][1] = f32::NAN;
+    for (m, want) in [
+        (&nan, "vertex 2 has a NaN or infinite coordinate"),
+        (&inf, "vertex 1 has a NaN or infinite normal"),
+        (&nan_uv, "vertex 3 has a NaN or infinite UV"),
+    ] {
+        for ext in ["obj", "ply", "off", "gltf", "glb"] {
+            let t = dir.join(format!("out.{ext}"));
+            let e = io::write(&t, m).unwrap_err().to_string();
+            assert!(e.contains(want), "{ext}: {e}");
+            assert!(ext == "obj" || !t.exists(), "{ext}: a file was written");
+        }
+    }
+    assert_eq!(std::fs::read(&target).unwrap(), b"old content");
     // The rename fails when the target is a non-empty folder: the temporary goes too.
     let folder = dir.join("taken.ply");
     std::fs::create_dir_all(folder.join("inside")).unwrap();

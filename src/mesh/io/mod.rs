@@ -240,6 +240,35 @@ fn check_writable(mesh: &Mesh) -> Result<()> {
     if n > u32::MAX as usize {
         return Err(Error::input("too many vertices to write"));
     }
+    // A NaN or an infinity makes a file useless downstream: none is written.
+    let bad = |what: &str, i: usize| {
+        Error::input(format!(
+            "cannot write: vertex {i} has a NaN or infinite {what}"
+        ))
+    };
+    if let Some(i) = mesh
+        .positions
+        .iter()
+        .position(|p| !p.iter().all(|c| c.is_finite()))
+    {
+        return Err(bad("coordinate", i));
+    }
+    if let Some(i) = mesh
+        .normals
+        .iter()
+        .flatten()
+        .position(|p| !p.iter().all(|c| c.is_finite()))
+    {
+        return Err(bad("normal", i));
+    }
+    if let Some(i) = mesh
+        .uvs
+        .iter()
+        .flatten()
+        .position(|p| !p.iter().all(|c| c.is_finite()))
+    {
+        return Err(bad("UV", i));
+    }
     if let Some(ns) = &mesh.normals {
         if ns.len() != n {
             return Err(Error::input(format!(

@@ -283,10 +283,18 @@ impl Topology {
                 match fs.len() {
                     1 => 1,
                     2 => {
+                        // Inconsistent: both faces run the edge the same way. A face
+                        // that repeats a vertex ([a, b, a]) runs it both ways and fits
+                        // either orientation of its neighbour.
                         let [a, b] = t.edges[e as usize];
-                        let d0 = directed(&t.faces[fs[0] as usize], a, b);
-                        let d1 = directed(&t.faces[fs[1] as usize], a, b);
-                        2 * u8::from(d0 == d1)
+                        let ways = |f: u32| {
+                            let f = &t.faces[f as usize];
+                            (directed(f, a, b), directed(f, b, a))
+                        };
+                        let (w0, w1) = (ways(fs[0]), ways(fs[1]));
+                        let same =
+                            (w0.0 && w1.0 && !w0.1 && !w1.1) || (w0.1 && w1.1 && !w0.0 && !w1.0);
+                        2 * u8::from(same)
                     }
                     _ => 3,
                 }
@@ -388,7 +396,16 @@ impl Topology {
             }
             None
         };
-        for start in 0..half.len() {
+        // Chains that do not close (they end at a degenerate or non-manifold face) are
+        // walked from their first half-edge, so each becomes one loop whatever the
+        // numbering; closed loops, which have no such start, follow in order.
+        let mut entered = vec![false; n];
+        for &(_, t, _) in &half {
+            entered[t as usize] = true;
+        }
+        let (heads, rest): (Vec<usize>, Vec<usize>) =
+            (0..half.len()).partition(|&i| !entered[half[i].0 as usize]);
+        for start in heads.into_iter().chain(rest) {
             if used[start] {
                 continue;
             }
@@ -765,6 +782,61 @@ mod tests {
         let t = Topology::build(&Mesh::from_triangles(pos2, faces2)).unwrap();
         assert_eq!(t.non_manifold_vertices, vec![3]);
         assert_eq!(t.boundary_loops, vec![vec![0, 2, 4, 3, 1, 6, 5, 3, 7]]);
+    }
+
+    #[test]
+    fn a_face_repeating_a_vertex_fits_either_orientation() {
+        // [0, 1, 0] runs the edge 0-1 both ways: next to [0, 1, 2] (0 -> 1) and next to
+        // [1, 0, 2] (1 -> 0) the edge is consistent, so either mesh is manifold.
+        for tri in [[0, 1, 2], [1, 0, 2]] {
+            let m = Mesh::from_triangles(
+                vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+                vec![[0, 1, 0], tri],
+            );
+            let t = Topology::build(&m).unwrap();
+            assert!(t.inconsistent_edges.is_empty(), "{tri:?}");
+            assert!(t.is_manifold(), "{tri:?}");
+        }
+    }
+
+    #[test]
+    fn an_open_boundary_chain_is_one_loop_whatever_the_numbering() {
+        // A square pyramid (base 0-3, apex 4) whose roof face over the base edge 0-1 is
+        // replaced by a face repeating a vertex, [4, 1, 4]: the boundary runs 1 -> 0 -> 4
+        // and stops at that face. It is one chain, however the vertices are numbered.
+        let faces = [
+            [0, 3, 2],
+            [0, 2, 1],
+            [4, 1, 4],
+            [1, 2, 4],
+            [2, 3, 4],
+            [3, 0, 4],
+        ];
+        let corners = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.5, 0.5, 0.8],
+        ];
+        for perm in [[0u32, 1, 2, 3, 4], [4, 3, 2, 1, 0], [2, 0, 4, 1, 3]] {
+            let mut pos = vec![[0.0f32; 3]; 5];
+            for (v, p) in corners.into_iter().enumerate() {
+                pos[perm[v] as usize] = p;
+            }
+            let f = faces
+                .iter()
+                .map(|t: &[u32; 3]| t.map(|v| perm[v as usize]))
+                .collect();
+            let t = Topology::build(&Mesh::from_triangles(pos, f)).unwrap();
+            assert_eq!(t.boundary_edges.len(), 2);
+            assert_eq!(
+                t.boundary_loops.len(),
+                1,
+                "{perm:?}: {:?}",
+                t.boundary_loops
+            );
+        }
     }
 
     #[test]

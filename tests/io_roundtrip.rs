@@ -238,7 +238,7 @@ fn failed_writes_leave_no_partial_or_temporary_file() {
     for (m, want) in [
         (&nan, "vertex 2 has a NaN or infinite coordinate"),
         (&inf, "vertex 1 has a NaN or infinite normal"),
-        (&nan_uv, "vertex 3 has a NaN or infinite UV"),
+        (&nan_uv, "vertex 3 has a NaN or infinite uv"),
     ] {
         for ext in ["obj", "ply", "off", "gltf", "glb"] {
             let t = dir.join(format!("out.{ext}"));

@@ -234,40 +234,13 @@ pub fn to_ply_bytes(mesh: &Mesh, encoding: PlyEncoding) -> Result<Vec<u8>> {
     Ok(ply::write(mesh, encoding))
 }
 
-/// Rejects meshes whose arrays disagree, so writers can index without checks.
+/// Rejects meshes whose arrays disagree, so writers can index without checks, and
+/// meshes with a fatal `validate` finding (a NaN or an infinity makes a file useless
+/// downstream, so none is written).
 fn check_writable(mesh: &Mesh) -> Result<()> {
     let n = mesh.positions.len();
     if n > u32::MAX as usize {
         return Err(Error::input("too many vertices to write"));
-    }
-    // A NaN or an infinity makes a file useless downstream: none is written.
-    let bad = |what: &str, i: usize| {
-        Error::input(format!(
-            "cannot write: vertex {i} has a NaN or infinite {what}"
-        ))
-    };
-    if let Some(i) = mesh
-        .positions
-        .iter()
-        .position(|p| !p.iter().all(|c| c.is_finite()))
-    {
-        return Err(bad("coordinate", i));
-    }
-    if let Some(i) = mesh
-        .normals
-        .iter()
-        .flatten()
-        .position(|p| !p.iter().all(|c| c.is_finite()))
-    {
-        return Err(bad("normal", i));
-    }
-    if let Some(i) = mesh
-        .uvs
-        .iter()
-        .flatten()
-        .position(|p| !p.iter().all(|c| c.is_finite()))
-    {
-        return Err(bad("UV", i));
     }
     if let Some(ns) = &mesh.normals {
         if ns.len() != n {
@@ -307,7 +280,10 @@ fn check_writable(mesh: &Mesh) -> Result<()> {
             )));
         }
     }
-    Ok(())
+    match crate::mesh::first_fatal(mesh) {
+        Some(f) => Err(Error::input(format!("cannot write: {f}"))),
+        None => Ok(()),
+    }
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename,

@@ -255,41 +255,12 @@ fn main() {
     }
 }
 
-/// 1-to-4 midpoint subdivision (positions only, no smoothing).
-fn subdivide(m: &Mesh) -> Mesh {
-    let mut pos = m.positions.clone();
-    let mut mid = std::collections::BTreeMap::new();
-    let mut faces = Vec::with_capacity(m.faces.len() * 4);
-    for t in &m.faces {
-        let mut e = [0u32; 3];
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            e[k] = *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                let (p, q) = (pos[a as usize], pos[b as usize]);
-                pos.push([
-                    (p[0] + q[0]) / 2.0,
-                    (p[1] + q[1]) / 2.0,
-                    (p[2] + q[2]) / 2.0,
-                ]);
-                (pos.len() - 1) as u32
-            });
-        }
-        faces.extend([
-            [t[0], e[0], e[2]],
-            [t[1], e[1], e[0]],
-            [t[2], e[2], e[1]],
-            e,
-        ]);
-    }
-    Mesh::from_triangles(pos, faces)
-}
-
 fn scaling(reps: usize) {
     let raw = io::read(Path::new("/work/shared/meshes/kitten.obj")).expect("kitten.obj");
     let mut m = position_mesh(&raw);
     // Bring it to ~100k faces first, then ×4 twice.
     while m.faces.len() < 90_000 {
-        m = subdivide(&m);
+        m = densify::mesh::shapes::subdivide(&m);
     }
     println!("| faces in | densify ms | mo_upd ms | ratio | densify ms / (F log2 F) ×1e6 |");
     println!("|---|---|---|---|---|");
@@ -313,6 +284,6 @@ fn scaling(reps: usize) {
             ta / tb,
             ta / fl * 1e6
         );
-        m = subdivide(&m);
+        m = densify::mesh::shapes::subdivide(&m);
     }
 }

@@ -5,9 +5,11 @@
 //! counting sort into cells, ring-by-ring queries with an exact stopping bound), so a
 //! query costs a few cells. Positions may be put in another frame first: the detector
 //! maps in its normalised frame (centroid at the origin, unit RMS radius), where the
-//! grid's `f32` squared distances neither overflow nor underflow at any mesh scale. The index does not depend on the points to map, so the
-//! detector builds it on the second core while the single-threaded gas trains, and the
-//! mapping after the gas is only the queries for the few interest nodes.
+//! grid's `f32` squared distances neither overflow nor underflow at any mesh scale.
+//!
+//! The index does not depend on the points to map, so the detector builds it on the
+//! second core while the single-threaded gas trains, and the mapping after the gas is
+//! only the queries for the few interest nodes.
 
 use super::grid::PointGrid;
 use crate::Mesh;

@@ -18,6 +18,7 @@
 //!   Nodes without edges are never marked.
 
 use super::grid::PointGrid;
+use crate::mesh::topology::{find, union};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use spade::{DelaunayTriangulation, Point2, Triangulation};
@@ -241,28 +242,18 @@ pub fn cluster_representatives(
     for &i in interest {
         is_int[i as usize] = true;
     }
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    fn find(p: &mut [u32], mut x: u32) -> u32 {
-        while p[x as usize] != x {
-            p[x as usize] = p[p[x as usize] as usize];
-            x = p[x as usize];
-        }
-        x
-    }
+    let mut parent: Vec<usize> = (0..n).collect();
     for e in edges {
         if is_int[e[0] as usize]
             && is_int[e[1] as usize]
             && dist2(p64(e[0]), p64(e[1])).sqrt() <= tau
         {
-            let (a, b) = (find(&mut parent, e[0]), find(&mut parent, e[1]));
-            if a != b {
-                parent[a.max(b) as usize] = a.min(b);
-            }
+            union(&mut parent, e[0] as usize, e[1] as usize);
         }
     }
     let mut sum = vec![[0f64; 4]; n];
     for &i in interest {
-        let r = find(&mut parent, i) as usize;
+        let r = find(&mut parent, i as usize);
         let p = p64(i);
         for k in 0..3 {
             sum[r][k] += p[k];
@@ -271,7 +262,7 @@ pub fn cluster_representatives(
     }
     let mut best: Vec<Option<(f64, u32)>> = vec![None; n];
     for &i in interest {
-        let r = find(&mut parent, i) as usize;
+        let r = find(&mut parent, i as usize);
         let c = [0, 1, 2].map(|k| sum[r][k] / sum[r][3]);
         let d = dist2(p64(i), c);
         match best[r] {

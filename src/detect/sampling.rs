@@ -393,26 +393,18 @@ fn grow_regions(mesh: &Mesh, n: usize, seeds: &[u32], candidates: &[u32]) -> (Ve
         .collect();
     if !active.is_empty() {
         // Components without a seed: union–find with the lowest vertex as root.
-        let mut parent: Vec<u32> = (0..n as u32).collect();
-        fn find(parent: &mut [u32], mut v: u32) -> u32 {
-            while parent[v as usize] != v {
-                let p = parent[v as usize];
-                parent[v as usize] = parent[p as usize];
-                v = p;
-            }
-            v
-        }
+        use crate::mesh::topology::{find, union};
+        let mut parent: Vec<usize> = (0..n).collect();
         for &fi in &active {
             let f = face(fi);
             for j in 1..3 {
-                let (a, b) = (find(&mut parent, f[0]), find(&mut parent, f[j]));
-                parent[a.max(b) as usize] = a.min(b);
+                union(&mut parent, f[0] as usize, f[j] as usize);
             }
         }
         let mut root_cluster = std::collections::HashMap::new();
         for &v in candidates {
             if cluster[v as usize] == NONE {
-                let root = find(&mut parent, v);
+                let root = find(&mut parent, v as usize);
                 cluster[v as usize] = *root_cluster.entry(root).or_insert_with(|| {
                     n_clusters += 1;
                     n_clusters - 1

@@ -291,10 +291,8 @@ impl Topology {
                             let f = &t.faces[f as usize];
                             (directed(f, a, b), directed(f, b, a))
                         };
-                        let (w0, w1) = (ways(fs[0]), ways(fs[1]));
-                        let same =
-                            (w0.0 && w1.0 && !w0.1 && !w1.1) || (w0.1 && w1.1 && !w0.0 && !w1.0);
-                        2 * u8::from(same)
+                        let w = ways(fs[0]);
+                        2 * u8::from(w.0 != w.1 && ways(fs[1]) == w)
                     }
                     _ => 3,
                 }
@@ -544,6 +542,7 @@ fn directed(f: &[u32; 3], a: u32, b: u32) -> bool {
     (0..3).any(|k| f[k] == a && f[(k + 1) % 3] == b)
 }
 
+/// The root of `x` in a union–find forest (with path halving).
 pub(crate) fn find(parent: &mut [usize], mut x: usize) -> usize {
     while parent[x] != x {
         parent[x] = parent[parent[x]];
@@ -552,6 +551,8 @@ pub(crate) fn find(parent: &mut [usize], mut x: usize) -> usize {
     x
 }
 
+/// Joins the sets of `a` and `b`; the smaller root becomes the root of both, so roots
+/// do not depend on the order of the unions.
 pub(crate) fn union(parent: &mut [usize], a: usize, b: usize) {
     let (ra, rb) = (find(parent, a), find(parent, b));
     if ra != rb {

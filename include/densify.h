@@ -21,6 +21,8 @@
 #define DENSIFY_VERSION_MINOR 1
 #define DENSIFY_VERSION_PATCH 0
 #define DENSIFY_VERSION_STRING "0.1.0"
+/** ABI version: the library is libdensify.so.0 (its SONAME); see README, "ABI version". */
+#define DENSIFY_ABI_VERSION 0
 
 
 /**
@@ -95,6 +97,10 @@ typedef enum densify_finding_kind {
      * A weld id is out of range (`element` = vertex).
      */
     DENSIFY_FINDING_WELD_OUT_OF_RANGE = 8,
+    /**
+     * The mesh has no faces (never in a report: such a mesh cannot be created).
+     */
+    DENSIFY_FINDING_NO_FACES = 9,
 } densify_finding_kind;
 
 /**
@@ -951,9 +957,11 @@ enum densify_status densify_lod_set_level(const struct densify_lod_set *set, siz
 const struct densify_detection *densify_lod_set_detection(const struct densify_lod_set *set);
 
 /**
- * Writes all levels into one glTF file (`.glb`, or `.gltf` with a `.bin` beside it)
- * as an `MSFT_lod` chain with screen-coverage switch points, atomically. Write single
- * levels with `densify_mesh_save(densify_lod_set_level_mesh(set, i), path)`.
+ * Writes all levels into one glTF file (`.glb`, or `.gltf` with a `.bin` and the
+ * texture images beside it) as an `MSFT_lod` chain with screen-coverage switch
+ * points, atomically. The materials of the file the input mesh was loaded from (an
+ * OBJ's MTL with its textures, a glTF's own) go with it. Write single levels with
+ * `densify_mesh_save(densify_lod_set_level_mesh(set, i), path)`.
  *
  * # Safety
  * `set` must be NULL or live; `path` NULL or a NUL-terminated string.
@@ -977,9 +985,11 @@ struct densify_mesh_desc densify_mesh_desc_default(void);
  * Creates a mesh by copying caller buffers.
  *
  * Fails with `DENSIFY_ERROR_NULL_POINTER` if `desc`, `out` or a required buffer is
- * NULL, `DENSIFY_ERROR_INVALID_ARGUMENT` for a zero or inconsistent count or a
- * stride shorter than one element, and `DENSIFY_ERROR_INVALID_MESH` for an index out
- * of range or a NaN/infinite value. `*out` is written only on success.
+ * NULL, `DENSIFY_ERROR_INVALID_ARGUMENT` for a zero vertex count, an index count that
+ * is not a multiple of 3 or a stride shorter than one element, and
+ * `DENSIFY_ERROR_INVALID_MESH` for no faces (`index_count` 0: "the mesh has no
+ * faces", as for an empty file), an index out of range or a NaN/infinite value.
+ * `*out` is written only on success.
  *
  * # Safety
  * `desc` must be NULL or point to a `densify_mesh_desc` of at least `desc->size`
@@ -1102,11 +1112,13 @@ void densify_report_free(struct densify_report *report);
 /**
  * Reads a mesh file: OBJ, glTF/GLB, PLY, OFF or STL, chosen by content and
  * extension. Vertex `i` below the file's vertex count is the file's `i`-th vertex;
- * seam copies follow. `*out` is written only on success.
+ * seam copies follow. The file's materials (an OBJ's MTL libraries with their
+ * textures, a glTF's own) are kept with the mesh and written by
+ * `densify_lod_set_save_gltf`. `*out` is written only on success.
  *
- * Fails with `DENSIFY_ERROR_IO` (cannot read), `DENSIFY_ERROR_PARSE` (malformed;
- * the message names the line) or `DENSIFY_ERROR_INVALID_MESH` (no faces, indices
- * out of range, NaN).
+ * Fails with `DENSIFY_ERROR_IO` (cannot read), `DENSIFY_ERROR_PARSE` (malformed,
+ * also a malformed material library; the message names the line) or
+ * `DENSIFY_ERROR_INVALID_MESH` (no faces, indices out of range, NaN).
  *
  * # Safety
  * `path` must be NULL or a NUL-terminated string; `out` NULL or writable.

@@ -1,5 +1,7 @@
 //! LOD sets end to end: level counts, frozen faces, outputs read back, manifest.
 
+mod common;
+
 use densify::detect::NgOptions;
 use densify::lod::builder::{build, LodOptions, LodSet, MetroSampling, Stage};
 use densify::lod::export::{check_gltf, parse_glb};
@@ -88,10 +90,9 @@ fn options(faces: Option<Vec<usize>>) -> LodOptions {
     }
 }
 
+/// A scratch folder, kept for the glTF-Validator when the test command asks.
 fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("densify-lod-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    common::scratch(tag)
 }
 
 fn input_of(mesh: &Mesh) -> Input {
@@ -243,7 +244,7 @@ fn explicit_levels_keep_frozen_faces_and_write_glb() {
                 && l.error.absolute.forward.max >= l.error.absolute.forward.mean
         );
     }
-    std::fs::remove_dir_all(&dir).unwrap();
+    common::finish(&dir);
 }
 
 #[test]
@@ -316,7 +317,7 @@ fn predicted_levels_write_obj_and_gltf() {
         back.face_count(),
         m.levels.iter().map(|l| l.faces).sum::<usize>()
     );
-    std::fs::remove_dir_all(&dir).unwrap();
+    common::finish(&dir);
 }
 
 #[test]

@@ -1,5 +1,7 @@
 //! `densify lod` and `densify train` as a user runs them.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -39,11 +41,9 @@ fn torus_obj(path: &Path, n: u32, m: u32, r: f32, b: f32) {
     std::fs::write(path, s).unwrap();
 }
 
+/// A scratch folder, kept for the glTF-Validator when the test command asks.
 fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("densify-lodcli-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch(tag)
 }
 
 fn densify(args: &[&str]) -> std::process::Output {
@@ -151,7 +151,7 @@ fn lod_writes_levels_and_manifest() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("strictly decreasing"));
     assert!(!bad.join("ring.lod.json").exists());
-    std::fs::remove_dir_all(&d).unwrap();
+    common::finish(&d);
 }
 
 #[test]
@@ -214,5 +214,5 @@ fn train_writes_a_model_that_lod_uses() {
     let man: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(man["face_counts"]["source"], "predicted");
     assert!(out.join("t1.glb").exists());
-    std::fs::remove_dir_all(&d).unwrap();
+    common::finish(&d);
 }

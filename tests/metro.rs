@@ -493,12 +493,10 @@ fn clear_errors_for_unusable_input() {
             r.map(|_: densify::metro::MetroReport| ()).unwrap_err()
         )
     };
-    assert!(
-        msg(metro(&empty, &good, &MetroOptions::default())).contains("reference mesh has no faces")
-    );
-    assert!(
-        msg(metro(&good, &empty, &MetroOptions::default())).contains("compared mesh has no faces")
-    );
+    assert!(msg(metro(&empty, &good, &MetroOptions::default()))
+        .contains("reference mesh: the mesh has no faces"));
+    assert!(msg(metro(&good, &empty, &MetroOptions::default()))
+        .contains("compared mesh: the mesh has no faces"));
     let flat = Mesh::from_triangles(
         vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]],
         vec![[0, 1, 2]],

@@ -7,10 +7,12 @@ use super::status::{guard, guard_value, Failure};
 use super::{densify_progress_fn, densify_status, Progress};
 use crate::detect::{Detection, NgOptions};
 use crate::lod::builder::{build, LodOptions, LodSet, Stage};
-use crate::lod::export::{write_gltf, GltfContainer};
+use crate::lod::export::{write_gltf_with, GltfContainer};
 use crate::lod::predictor::Predictor;
+use crate::mesh::material::Materials;
 use crate::simplify::{FreezeMode, SimplifyOptions};
 use std::ffi::{c_char, c_void};
+use std::sync::Arc;
 
 /// Options of `densify_lod_build`. Start from `densify_lod_options_default()`.
 #[repr(C)]
@@ -82,6 +84,8 @@ pub struct densify_lod_set {
     levels: Vec<densify_mesh>,
     info: Vec<densify_lod_level>,
     detection: densify_detection,
+    /// The input mesh's materials, for `densify_lod_set_save_gltf`.
+    materials: Arc<Materials>,
 }
 
 /// One level of a LOD set, filled by `densify_lod_set_level`. Set `size`.
@@ -121,7 +125,7 @@ unsafe impl Versioned for densify_lod_level {
 }
 
 impl densify_lod_set {
-    fn new(set: LodSet) -> densify_lod_set {
+    fn new(set: LodSet, materials: Arc<Materials>) -> densify_lod_set {
         let info = set
             .levels
             .iter()
@@ -143,10 +147,11 @@ impl densify_lod_set {
             levels: set
                 .levels
                 .into_iter()
-                .map(|l| densify_mesh::new(l.result.mesh))
+                .map(|l| densify_mesh::with_materials(l.result.mesh, materials.clone()))
                 .collect(),
             info,
             detection: densify_detection { detection },
+            materials,
         }
     }
 }
@@ -170,7 +175,8 @@ pub unsafe extern "C" fn densify_lod_build(
 ) -> densify_status {
     guard("densify_lod_build", || {
         // SAFETY: NULL or live per the contract.
-        let m = &unsafe { ffi::borrow(mesh, "mesh") }?.mesh;
+        let handle = unsafe { ffi::borrow(mesh, "mesh") }?;
+        let m = &handle.mesh;
         ffi::check_out(out, "out")?;
         // SAFETY: NULL or readable per the contract.
         let o = unsafe { ffi::read_versioned(options, "options") }?;
@@ -230,8 +236,9 @@ pub unsafe extern "C" fn densify_lod_build(
             })
         };
         let set = build(m, &opts, &predictor, &mut report)?;
+        let set = densify_lod_set::new(set, handle.materials.clone());
         // SAFETY: checked non-NULL, writable per the contract.
-        unsafe { ffi::write_out(out, ffi::into_handle(densify_lod_set::new(set))) };
+        unsafe { ffi::write_out(out, ffi::into_handle(set)) };
         Ok(())
     })
 }
@@ -310,9 +317,11 @@ pub unsafe extern "C" fn densify_lod_set_detection(
     })
 }
 
-/// Writes all levels into one glTF file (`.glb`, or `.gltf` with a `.bin` beside it)
-/// as an `MSFT_lod` chain with screen-coverage switch points, atomically. Write single
-/// levels with `densify_mesh_save(densify_lod_set_level_mesh(set, i), path)`.
+/// Writes all levels into one glTF file (`.glb`, or `.gltf` with a `.bin` and the
+/// texture images beside it) as an `MSFT_lod` chain with screen-coverage switch
+/// points, atomically. The materials of the file the input mesh was loaded from (an
+/// OBJ's MTL with its textures, a glTF's own) go with it. Write single levels with
+/// `densify_mesh_save(densify_lod_set_level_mesh(set, i), path)`.
 ///
 /// # Safety
 /// `set` must be NULL or live; `path` NULL or a NUL-terminated string.
@@ -345,7 +354,7 @@ pub unsafe extern "C" fn densify_lod_set_save_gltf(
         let name = p
             .file_stem()
             .map_or("mesh".into(), |n| n.to_string_lossy().into_owned());
-        write_gltf(&p, container, &name, &meshes, &coverage)?;
+        write_gltf_with(&p, container, &name, &meshes, &coverage, &s.materials)?;
         Ok(())
     })
 }

@@ -4,9 +4,11 @@
 use super::densify_status;
 use super::ffi::{self, Versioned};
 use super::status::{guard, guard_value, Failure, FfiResult};
-use crate::mesh::{validate, Finding, Topology};
+use crate::mesh::material::Materials;
+use crate::mesh::{first_fatal, validate, Finding, Topology};
 use crate::Mesh;
 use std::ffi::{c_char, CString};
+use std::sync::Arc;
 
 /// An indexed triangle mesh owned by the library. Create it with
 /// `densify_mesh_new` (or a loader), free it with `densify_mesh_free`.
@@ -16,11 +18,19 @@ use std::ffi::{c_char, CString};
 /// to itself. Different handles are independent.
 pub struct densify_mesh {
     pub(crate) mesh: Mesh,
+    /// The materials of the file it was loaded from (none for a mesh from buffers),
+    /// passed on to simplified meshes and LOD sets, and written by
+    /// `densify_lod_set_save_gltf`.
+    pub(crate) materials: Arc<Materials>,
 }
 
 impl densify_mesh {
     pub(crate) fn new(mesh: Mesh) -> densify_mesh {
-        densify_mesh { mesh }
+        densify_mesh::with_materials(mesh, Arc::default())
+    }
+
+    pub(crate) fn with_materials(mesh: Mesh, materials: Arc<Materials>) -> densify_mesh {
+        densify_mesh { mesh, materials }
     }
 }
 
@@ -81,26 +91,24 @@ pub extern "C" fn densify_mesh_desc_default() -> densify_mesh_desc {
     densify_mesh_desc::default_value()
 }
 
-/// Checks a mesh built from caller data: rejects what no algorithm can work on.
+/// Checks a mesh built from caller data or read from a file: rejects what no
+/// algorithm can work on (no faces first, then the other fatal findings), with the
+/// finding's message.
 pub(crate) fn check_usable(mesh: &Mesh) -> FfiResult {
-    if mesh.positions.is_empty() {
-        return Err(Failure::mesh("the mesh has no vertices"));
+    match first_fatal(mesh) {
+        Some(f) => Err(Failure::mesh(f.to_string())),
+        None => Ok(()),
     }
-    if mesh.faces.is_empty() {
-        return Err(Failure::mesh("the mesh has no faces"));
-    }
-    if let Some(f) = validate(mesh).first_fatal() {
-        return Err(Failure::mesh(f.to_string()));
-    }
-    Ok(())
 }
 
 /// Creates a mesh by copying caller buffers.
 ///
 /// Fails with `DENSIFY_ERROR_NULL_POINTER` if `desc`, `out` or a required buffer is
-/// NULL, `DENSIFY_ERROR_INVALID_ARGUMENT` for a zero or inconsistent count or a
-/// stride shorter than one element, and `DENSIFY_ERROR_INVALID_MESH` for an index out
-/// of range or a NaN/infinite value. `*out` is written only on success.
+/// NULL, `DENSIFY_ERROR_INVALID_ARGUMENT` for a zero vertex count, an index count that
+/// is not a multiple of 3 or a stride shorter than one element, and
+/// `DENSIFY_ERROR_INVALID_MESH` for no faces (`index_count` 0: "the mesh has no
+/// faces", as for an empty file), an index out of range or a NaN/infinite value.
+/// `*out` is written only on success.
 ///
 /// # Safety
 /// `desc` must be NULL or point to a `densify_mesh_desc` of at least `desc->size`
@@ -118,6 +126,10 @@ pub unsafe extern "C" fn densify_mesh_new(
         ffi::check_out(out, "out")?;
         // SAFETY: `desc` is non-NULL and readable per the contract.
         let d = unsafe { ffi::read_versioned(desc, "desc") }?;
+        if d.index_count == 0 {
+            // The same refusal, and message, as for a file without faces.
+            return Err(Failure::mesh(Finding::NoFaces.to_string()));
+        }
         if d.vertex_count == 0 {
             return Err(Failure::arg("`vertex_count` is 0"));
         }
@@ -127,9 +139,9 @@ pub unsafe extern "C" fn densify_mesh_new(
                 d.vertex_count
             )));
         }
-        if d.index_count == 0 || d.index_count % 3 != 0 {
+        if d.index_count % 3 != 0 {
             return Err(Failure::arg(format!(
-                "`index_count` is {}; it must be a positive multiple of 3",
+                "`index_count` is {}; it must be a multiple of 3",
                 d.index_count
             )));
         }
@@ -187,7 +199,7 @@ pub unsafe extern "C" fn densify_mesh_clone(
         // SAFETY: NULL or live per the contract.
         let m = unsafe { ffi::borrow(mesh, "mesh") }?;
         ffi::check_out(out, "out")?;
-        let copy = densify_mesh::new(m.mesh.clone());
+        let copy = densify_mesh::with_materials(m.mesh.clone(), m.materials.clone());
         // SAFETY: checked non-NULL, writable per the contract.
         unsafe { ffi::write_out(out, ffi::into_handle(copy)) };
         Ok(())
@@ -444,6 +456,8 @@ pub enum densify_finding_kind {
     DENSIFY_FINDING_UNREFERENCED_VERTEX = 7,
     /// A weld id is out of range (`element` = vertex).
     DENSIFY_FINDING_WELD_OUT_OF_RANGE = 8,
+    /// The mesh has no faces (never in a report: such a mesh cannot be created).
+    DENSIFY_FINDING_NO_FACES = 9,
 }
 
 /// One validation finding, filled by `densify_report_get`.
@@ -476,6 +490,7 @@ fn finding_to_c(f: &Finding) -> densify_finding {
         Finding::DuplicateFace { face, first } => (DENSIFY_FINDING_DUPLICATE_FACE, face, first),
         Finding::UnreferencedVertex { vertex } => (DENSIFY_FINDING_UNREFERENCED_VERTEX, vertex, 0),
         Finding::WeldOutOfRange { vertex } => (DENSIFY_FINDING_WELD_OUT_OF_RANGE, vertex, 0),
+        Finding::NoFaces => (DENSIFY_FINDING_NO_FACES, 0, 0),
     };
     densify_finding {
         kind,
@@ -582,11 +597,13 @@ pub unsafe extern "C" fn densify_report_free(report: *mut densify_report) {
 
 /// Reads a mesh file: OBJ, glTF/GLB, PLY, OFF or STL, chosen by content and
 /// extension. Vertex `i` below the file's vertex count is the file's `i`-th vertex;
-/// seam copies follow. `*out` is written only on success.
+/// seam copies follow. The file's materials (an OBJ's MTL libraries with their
+/// textures, a glTF's own) are kept with the mesh and written by
+/// `densify_lod_set_save_gltf`. `*out` is written only on success.
 ///
-/// Fails with `DENSIFY_ERROR_IO` (cannot read), `DENSIFY_ERROR_PARSE` (malformed;
-/// the message names the line) or `DENSIFY_ERROR_INVALID_MESH` (no faces, indices
-/// out of range, NaN).
+/// Fails with `DENSIFY_ERROR_IO` (cannot read), `DENSIFY_ERROR_PARSE` (malformed,
+/// also a malformed material library; the message names the line) or
+/// `DENSIFY_ERROR_INVALID_MESH` (no faces, indices out of range, NaN).
 ///
 /// # Safety
 /// `path` must be NULL or a NUL-terminated string; `out` NULL or writable.
@@ -602,8 +619,14 @@ pub unsafe extern "C" fn densify_mesh_load(
         let mesh = crate::mesh::io::read(&p)?;
         check_usable(&mesh)
             .map_err(|f| Failure::new(f.status, format!("{}: {}", p.display(), f.message)))?;
+        let bytes = std::fs::read(&p).map_err(|source| crate::Error::Io {
+            path: p.clone(),
+            source,
+        })?;
+        let materials = Arc::new(crate::mesh::io::read_materials(&p, &bytes)?);
+        let handle = densify_mesh::with_materials(mesh, materials);
         // SAFETY: checked non-NULL, writable per the contract.
-        unsafe { ffi::write_out(out, ffi::into_handle(densify_mesh::new(mesh))) };
+        unsafe { ffi::write_out(out, ffi::into_handle(handle)) };
         Ok(())
     })
 }

@@ -5,9 +5,11 @@ use super::ffi::{self, Versioned};
 use super::mesh::densify_mesh;
 use super::status::{guard, guard_value, Failure};
 use super::{densify_progress_fn, densify_status, Progress};
+use crate::mesh::material::Materials;
 use crate::simplify::bounded::{metro_options, simplify_within_error_with_progress, ErrorStat};
 use crate::simplify::{simplify_with_progress, FreezeMode, Simplified, SimplifyOptions, Target};
 use std::ffi::{c_char, c_void, CString};
+use std::sync::Arc;
 
 /// Options of `densify_simplify`. Start from `densify_simplify_options_default()`.
 #[repr(C)]
@@ -169,7 +171,11 @@ pub struct densify_simplified {
 }
 
 impl densify_simplified {
-    fn new(s: Simplified, metro_error: Option<f64>) -> densify_simplified {
+    fn new(
+        s: Simplified,
+        metro_error: Option<f64>,
+        materials: Arc<Materials>,
+    ) -> densify_simplified {
         let frozen_faces = (0..s.frozen.len() as u32)
             .filter(|&f| s.frozen[f as usize])
             .collect();
@@ -188,7 +194,7 @@ impl densify_simplified {
             reason: s
                 .reason
                 .map(|r| CString::new(r.replace('\0', " ")).unwrap_or_default()),
-            mesh: densify_mesh::new(s.mesh),
+            mesh: densify_mesh::with_materials(s.mesh, materials),
             vertex_origin: s.vertex_origin,
             face_origin: s.face_origin,
             frozen_faces,
@@ -256,7 +262,8 @@ pub unsafe extern "C" fn densify_simplify(
 ) -> densify_status {
     guard("densify_simplify", || {
         // SAFETY: NULL or live per the contract.
-        let m = &unsafe { ffi::borrow(mesh, "mesh") }?.mesh;
+        let handle = unsafe { ffi::borrow(mesh, "mesh") }?;
+        let m = &handle.mesh;
         ffi::check_out(out, "out")?;
         // SAFETY: NULL or readable per the contract.
         let o = unsafe { ffi::read_versioned(options, "options") }?;
@@ -301,7 +308,11 @@ pub unsafe extern "C" fn densify_simplify(
         unsafe {
             ffi::write_out(
                 out,
-                ffi::into_handle(densify_simplified::new(s, metro_error)),
+                ffi::into_handle(densify_simplified::new(
+                    s,
+                    metro_error,
+                    handle.materials.clone(),
+                )),
             )
         };
         Ok(())

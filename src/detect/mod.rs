@@ -107,10 +107,13 @@ pub fn by_name(name: &str, seed: u64, random_count: usize) -> Result<Box<dyn Det
     }
 }
 
-/// The vertices a detector may report: referenced by a face (all vertices for a mesh
-/// without faces), one per weld id, as weld ids, ascending. Fails on non-finite positions.
+/// The vertices a detector may report: referenced by a face, one per weld id, as weld
+/// ids, ascending. Fails on a mesh without faces and on non-finite positions.
 pub fn candidate_vertices(mesh: &Mesh) -> Result<Vec<u32>> {
     use rayon::prelude::*;
+    if let Some(f) = crate::mesh::no_faces(mesh) {
+        return Err(Error::input(f.to_string()));
+    }
     let n = mesh.positions.len();
     if let Some(i) = mesh
         .positions
@@ -144,17 +147,6 @@ pub fn candidate_vertices(mesh: &Mesh) -> Result<Vec<u32>> {
         }
         Error::input("bad vertex index")
     };
-    if mesh.faces.is_empty() {
-        let mut used = vec![false; n];
-        for v in 0..n as u32 {
-            let w = mesh.weld_id(v) as usize;
-            if w >= n {
-                return Err(Error::input(format!("weld id {w} out of range")));
-            }
-            used[w] = true;
-        }
-        return Ok((0..n as u32).filter(|&v| used[v as usize]).collect());
-    }
     // Used weld ids as bit sets, one per part of the faces (a fixed number of parts, so
     // the memory is bounded), or'ed together.
     const PARTS: usize = 8;
@@ -224,5 +216,8 @@ mod tests {
         m.positions[4][1] = f32::NAN;
         let e = candidate_vertices(&m).unwrap_err().to_string();
         assert!(e.contains("vertex 4 has a non-finite"), "{e}");
+        m.faces.clear();
+        let e = candidate_vertices(&m).unwrap_err().to_string();
+        assert_eq!(e, "invalid input: the mesh has no faces");
     }
 }

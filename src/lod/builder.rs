@@ -188,6 +188,9 @@ pub fn build(
     progress: &mut dyn FnMut(Stage) -> bool,
 ) -> Result<LodSet> {
     let t0 = Instant::now();
+    if let Some(f) = crate::mesh::no_faces(mesh) {
+        return Err(Error::input(f.to_string()));
+    }
     let input_faces = mesh.face_count();
     let range = levels::level_range(input_faces)?;
     if opts.levels == 0 {

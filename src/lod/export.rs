@@ -12,12 +12,18 @@
 //!   screen-height fraction below which the viewer moves to the next coarser level
 //!   (the last value is the cull threshold; we write 0, never cull);
 //! - `MSFT_lod` is listed in `extensionsUsed` but not `extensionsRequired`;
-//! - one binary buffer: the GLB's BIN chunk, or `NAME.bin` beside a `.gltf`.
+//! - one binary buffer: the GLB's BIN chunk, or `NAME.bin` beside a `.gltf`;
+//! - materials, when the caller has them (an OBJ's MTL, a glTF input's own), as
+//!   `pbrMetallicRoughness` with base colour, metallic-roughness, normal, occlusion and
+//!   emissive textures, alpha mode and double-sidedness (see [`crate::mesh::material`]);
+//!   their images are embedded in the GLB's BIN chunk or written beside a `.gltf`.
+//!   All levels share them.
 //!
 //! Every file is written to a temporary name in the target directory and renamed into
 //! place, so a failure never leaves a partial output under the final name.
 
 use crate::mesh::io::write_atomic;
+use crate::mesh::material::{AlphaMode, Material, Materials, Sampler, Texture};
 use crate::{Error, Mesh, Result};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -38,13 +44,31 @@ pub enum GltfContainer {
 
 /// Builds the glTF document and binary buffer for `levels` (finest first) with one
 /// screen-coverage switch point per level. `bin_uri` is the buffer's file name for
-/// `.gltf` output, `None` for GLB.
+/// `.gltf` output, `None` for GLB. Materials are written by name only; see
+/// [`gltf_document_with`].
 pub fn gltf_document(
     name: &str,
     levels: &[Mesh],
     coverage: &[f64],
     bin_uri: Option<&str>,
 ) -> Result<(Value, Vec<u8>)> {
+    gltf_document_with(name, levels, coverage, bin_uri, &Materials::default()).map(|d| (d.0, d.1))
+}
+
+/// [`gltf_document`] with the materials the face groups name: each group's material
+/// (its material name, or its group name) is looked up in `materials` and written as
+/// a `pbrMetallicRoughness` material with its textures, samplers and images (in the
+/// GLB's binary chunk, or, for `.gltf` output, referenced by file name); a name not in
+/// `materials` gets a material with its name only. Textures are left out when a level
+/// has no UVs. Also returns the indices (into `materials.images`) of the images a
+/// `.gltf` refers to, to be written beside it.
+pub fn gltf_document_with(
+    name: &str,
+    levels: &[Mesh],
+    coverage: &[f64],
+    bin_uri: Option<&str>,
+    materials: &Materials,
+) -> Result<(Value, Vec<u8>, Vec<usize>)> {
     if levels.is_empty() {
         return Err(Error::input("no levels to write"));
     }
@@ -57,31 +81,56 @@ pub fn gltf_document(
     let mut views: Vec<Value> = Vec::new();
     let mut accessors: Vec<Value> = Vec::new();
     let mut meshes: Vec<Value> = Vec::new();
-    let mut materials: Vec<Value> = Vec::new();
-    let mut material_ids: Vec<(String, usize)> = Vec::new();
+    // Material names in order of first use; their JSON is written after the geometry.
+    let mut material_keys: Vec<String> = Vec::new();
 
-    let mut push_view = |bin: &mut Vec<u8>, data: &[u8], target: u32| -> usize {
-        while bin.len() % 4 != 0 {
-            bin.push(0);
-        }
-        views.push(json!({
-            "buffer": 0,
-            "byteOffset": bin.len(),
-            "byteLength": data.len(),
-            "target": target,
-        }));
-        bin.extend_from_slice(data);
-        views.len() - 1
+    let push_view =
+        |views: &mut Vec<Value>, bin: &mut Vec<u8>, data: &[u8], target: Option<u32>| {
+            while bin.len() % 4 != 0 {
+                bin.push(0);
+            }
+            let mut v = json!({
+                "buffer": 0,
+                "byteOffset": bin.len(),
+                "byteLength": data.len(),
+            });
+            if let Some(t) = target {
+                v["target"] = json!(t);
+            }
+            views.push(v);
+            bin.extend_from_slice(data);
+            views.len() - 1
+        };
+
+    // Normal maps need tangents (MikkTSpace, see `tangents`), written as TANGENT.
+    let with_textures = levels.iter().all(|m| m.uvs.is_some());
+    let normal_mapped = |m: &Mesh| {
+        m.groups.iter().any(|g| {
+            let key = g.material.as_deref().unwrap_or(&g.name);
+            materials
+                .get(key)
+                .is_some_and(|mat| mat.normal_texture.is_some())
+        })
     };
-
     for (li, m) in levels.iter().enumerate() {
         check_level(m, li)?;
+        let prepared;
+        let mut tangents = None;
+        let m = if with_textures && normal_mapped(m) {
+            let (split, t) = super::tangents::with_tangents(m);
+            prepared = split;
+            tangents = Some(t);
+            &prepared
+        } else {
+            m
+        };
         let n = m.vertex_count();
         let (lo, hi) = m.bbox().unwrap_or(([0.0; 3], [0.0; 3]));
         let v = push_view(
+            &mut views,
             &mut bin,
             &f32_bytes(m.positions.iter().flatten()),
-            ARRAY_BUFFER,
+            Some(ARRAY_BUFFER),
         );
         accessors.push(json!({
             "bufferView": v, "componentType": FLOAT, "count": n, "type": "VEC3",
@@ -89,7 +138,12 @@ pub fn gltf_document(
         }));
         let mut attributes = json!({ "POSITION": accessors.len() - 1 });
         if let Some(nr) = &m.normals {
-            let v = push_view(&mut bin, &f32_bytes(nr.iter().flatten()), ARRAY_BUFFER);
+            let v = push_view(
+                &mut views,
+                &mut bin,
+                &f32_bytes(nr.iter().flatten()),
+                Some(ARRAY_BUFFER),
+            );
             accessors
                 .push(json!({"bufferView": v, "componentType": FLOAT, "count": n, "type": "VEC3"}));
             attributes["NORMAL"] = json!(accessors.len() - 1);
@@ -97,10 +151,26 @@ pub fn gltf_document(
         if let Some(uv) = &m.uvs {
             // glTF's texture origin is the top-left corner: v is flipped.
             let flipped: Vec<f32> = uv.iter().flat_map(|t| [t[0], 1.0 - t[1]]).collect();
-            let v = push_view(&mut bin, &f32_bytes(flipped.iter()), ARRAY_BUFFER);
+            let v = push_view(
+                &mut views,
+                &mut bin,
+                &f32_bytes(flipped.iter()),
+                Some(ARRAY_BUFFER),
+            );
             accessors
                 .push(json!({"bufferView": v, "componentType": FLOAT, "count": n, "type": "VEC2"}));
             attributes["TEXCOORD_0"] = json!(accessors.len() - 1);
+        }
+        if let Some(t) = &tangents {
+            let v = push_view(
+                &mut views,
+                &mut bin,
+                &f32_bytes(t.iter().flatten()),
+                Some(ARRAY_BUFFER),
+            );
+            accessors
+                .push(json!({"bufferView": v, "componentType": FLOAT, "count": n, "type": "VEC4"}));
+            attributes["TANGENT"] = json!(accessors.len() - 1);
         }
         // Faces per group, in group order; ungrouped faces form one primitive.
         let mut buckets: Vec<(Option<u32>, Vec<u32>)> = Vec::new();
@@ -117,19 +187,23 @@ pub fn gltf_document(
         }
         let mut primitives = Vec::new();
         for (g, idx) in buckets {
-            let v = push_view(&mut bin, &u32_bytes(&idx), ELEMENT_ARRAY_BUFFER);
+            let v = push_view(
+                &mut views,
+                &mut bin,
+                &u32_bytes(&idx),
+                Some(ELEMENT_ARRAY_BUFFER),
+            );
             accessors.push(json!({
                 "bufferView": v, "componentType": UNSIGNED_INT, "count": idx.len(), "type": "SCALAR",
             }));
             let mut prim = json!({ "attributes": attributes.clone(), "indices": accessors.len() - 1, "mode": 4 });
             if let Some(group) = g.and_then(|g| m.groups.get(g as usize)) {
                 let key = group.material.clone().unwrap_or_else(|| group.name.clone());
-                let id = match material_ids.iter().find(|(k, _)| *k == key) {
-                    Some(&(_, id)) => id,
+                let id = match material_keys.iter().position(|k| *k == key) {
+                    Some(id) => id,
                     None => {
-                        materials.push(json!({ "name": key }));
-                        material_ids.push((key, materials.len() - 1));
-                        materials.len() - 1
+                        material_keys.push(key);
+                        material_keys.len() - 1
                     }
                 };
                 prim["material"] = json!(id);
@@ -137,6 +211,31 @@ pub fn gltf_document(
             primitives.push(prim);
         }
         meshes.push(json!({ "name": format!("{name}_LOD{li}"), "primitives": primitives }));
+    }
+
+    let mut table = TextureTable::default();
+    let mut material_json = Vec::new();
+    for key in &material_keys {
+        let Some(mat) = materials.get(key) else {
+            material_json.push(json!({ "name": key }));
+            continue;
+        };
+        if !with_textures && mat.textures().next().is_some() {
+            log::warn!("material {key}: the levels have no UVs; its textures are left out");
+        }
+        material_json.push(material_value(mat, with_textures.then_some(&mut table)));
+    }
+    // Images: in the binary chunk (GLB) or files beside the .gltf.
+    let mut images = Vec::new();
+    for &i in &table.images {
+        let img = &materials.images[i];
+        images.push(match bin_uri {
+            None => {
+                let v = push_view(&mut views, &mut bin, &img.bytes, None);
+                json!({ "bufferView": v, "mimeType": img.kind.mime() })
+            }
+            Some(_) => json!({ "uri": img.name }),
+        });
     }
     while bin.len() % 4 != 0 {
         bin.push(0);
@@ -165,13 +264,138 @@ pub fn gltf_document(
         "bufferViews": views,
         "buffers": [buffer],
     });
-    if !materials.is_empty() {
-        doc["materials"] = json!(materials);
+    if !material_json.is_empty() {
+        doc["materials"] = json!(material_json);
+    }
+    if !images.is_empty() {
+        doc["images"] = json!(images);
+        doc["textures"] = json!(table
+            .textures
+            .iter()
+            .map(|&(image, sampler)| match sampler {
+                Some(s) => json!({ "source": image, "sampler": s }),
+                None => json!({ "source": image }),
+            })
+            .collect::<Vec<_>>());
+        if !table.samplers.is_empty() {
+            doc["samplers"] = json!(table.samplers.iter().map(sampler_value).collect::<Vec<_>>());
+        }
     }
     if levels.len() > 1 {
         doc["extensionsUsed"] = json!(["MSFT_lod"]);
     }
-    Ok((doc, bin))
+    let external = if bin_uri.is_some() {
+        table.images.clone()
+    } else {
+        Vec::new()
+    };
+    Ok((doc, bin, external))
+}
+
+/// The glTF textures, images and samplers that materials use, each once.
+#[derive(Default)]
+struct TextureTable {
+    /// Indices into `Materials::images`, in glTF image order.
+    images: Vec<usize>,
+    /// Samplers other than the default (repeat, filters left to the viewer).
+    samplers: Vec<Sampler>,
+    /// (glTF image, glTF sampler) per glTF texture.
+    textures: Vec<(usize, Option<usize>)>,
+}
+
+impl TextureTable {
+    /// The glTF texture index of `t`.
+    fn texture(&mut self, t: &Texture) -> usize {
+        let image = index_of(&mut self.images, t.image);
+        let sampler =
+            (t.sampler != Sampler::default()).then(|| index_of(&mut self.samplers, t.sampler));
+        index_of(&mut self.textures, (image, sampler))
+    }
+}
+
+fn index_of<T: PartialEq>(list: &mut Vec<T>, x: T) -> usize {
+    match list.iter().position(|y| *y == x) {
+        Some(i) => i,
+        None => {
+            list.push(x);
+            list.len() - 1
+        }
+    }
+}
+
+/// A material's glTF JSON; textures only with a table to register them in. Values at
+/// glTF's defaults are left out.
+fn material_value(m: &Material, mut table: Option<&mut TextureTable>) -> Value {
+    let unit = |x: f32| x.clamp(0.0, 1.0);
+    let mut tex = |t: &Option<Texture>, scale_key: &str| -> Option<Value> {
+        let (t, table) = (t.as_ref()?, table.as_deref_mut()?);
+        let mut v = json!({ "index": table.texture(t) });
+        if !scale_key.is_empty() && t.scale != 1.0 {
+            v[scale_key] = json!(t.scale);
+        }
+        Some(v)
+    };
+    let mut pbr = serde_json::Map::new();
+    if m.base_color != [1.0; 4] {
+        pbr.insert("baseColorFactor".into(), json!(m.base_color.map(unit)));
+    }
+    if let Some(t) = tex(&m.base_color_texture, "") {
+        pbr.insert("baseColorTexture".into(), t);
+    }
+    if m.metallic != 1.0 {
+        pbr.insert("metallicFactor".into(), json!(unit(m.metallic)));
+    }
+    if m.roughness != 1.0 {
+        pbr.insert("roughnessFactor".into(), json!(unit(m.roughness)));
+    }
+    if let Some(t) = tex(&m.metallic_roughness_texture, "") {
+        pbr.insert("metallicRoughnessTexture".into(), t);
+    }
+    let mut v = json!({ "name": m.name });
+    if !pbr.is_empty() {
+        v["pbrMetallicRoughness"] = Value::Object(pbr);
+    }
+    if let Some(t) = tex(&m.normal_texture, "scale") {
+        v["normalTexture"] = t;
+    }
+    if let Some(t) = tex(&m.occlusion_texture, "strength") {
+        v["occlusionTexture"] = t;
+    }
+    if m.emissive != [0.0; 3] {
+        v["emissiveFactor"] = json!(m.emissive.map(unit));
+    }
+    if let Some(t) = tex(&m.emissive_texture, "") {
+        v["emissiveTexture"] = t;
+    }
+    match m.alpha_mode {
+        AlphaMode::Opaque => {}
+        AlphaMode::Blend => v["alphaMode"] = json!("BLEND"),
+        AlphaMode::Mask { cutoff } => {
+            v["alphaMode"] = json!("MASK");
+            if cutoff != 0.5 {
+                v["alphaCutoff"] = json!(cutoff.max(0.0));
+            }
+        }
+    }
+    if m.double_sided {
+        v["doubleSided"] = json!(true);
+    }
+    v
+}
+
+fn sampler_value(s: &Sampler) -> Value {
+    let mut v = json!({});
+    for (k, x) in [
+        ("magFilter", s.mag_filter),
+        ("minFilter", s.min_filter),
+        ("wrapS", s.wrap_s),
+        ("wrapT", s.wrap_t),
+    ] {
+        if let Some(x) = x {
+            v[k] = json!(x);
+        }
+    }
+    v
 }
 
 /// Writes the levels to `path` (`.glb` or `.gltf`; for `.gltf` also `NAME.bin` beside
@@ -183,20 +407,49 @@ pub fn write_gltf(
     levels: &[Mesh],
     coverage: &[f64],
 ) -> Result<Vec<PathBuf>> {
+    write_gltf_with(
+        path,
+        container,
+        name,
+        levels,
+        coverage,
+        &Materials::default(),
+    )
+}
+
+/// [`write_gltf`] with materials (see [`gltf_document_with`]); a `.gltf`'s images are
+/// written beside it under their names.
+pub fn write_gltf_with(
+    path: &Path,
+    container: GltfContainer,
+    name: &str,
+    levels: &[Mesh],
+    coverage: &[f64],
+    materials: &Materials,
+) -> Result<Vec<PathBuf>> {
     match container {
         GltfContainer::Glb => {
-            let (doc, bin) = gltf_document(name, levels, coverage, None)?;
+            let (doc, bin, _) = gltf_document_with(name, levels, coverage, None, materials)?;
             write_atomic(path, &glb_bytes(&doc, &bin))?;
             Ok(vec![path.to_path_buf()])
         }
         GltfContainer::Gltf => {
             let bin_path = path.with_extension("bin");
             let bin_name = bin_path.file_name().unwrap().to_string_lossy().into_owned();
-            let (doc, bin) = gltf_document(name, levels, coverage, Some(&bin_name))?;
+            let (doc, bin, external) =
+                gltf_document_with(name, levels, coverage, Some(&bin_name), materials)?;
+            let dir = path.parent().unwrap_or(Path::new(""));
+            let mut written = Vec::new();
+            for i in external {
+                let img = &materials.images[i];
+                let p = dir.join(&img.name);
+                write_atomic(&p, &img.bytes)?;
+                written.push(p);
+            }
             write_atomic(&bin_path, &bin)?;
             let text = serde_json::to_vec_pretty(&doc).expect("JSON values serialise");
             write_atomic(path, &text)?;
-            Ok(vec![path.to_path_buf(), bin_path])
+            Ok([vec![path.to_path_buf(), bin_path], written].concat())
         }
     }
 }

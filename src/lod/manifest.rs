@@ -11,6 +11,7 @@ use super::builder::{LodSet, Timings};
 use super::export::{self, GltfContainer};
 use super::predictor::FaceSource;
 use crate::mesh::io::{self, write_atomic, Format};
+use crate::mesh::material::Materials;
 use crate::metro::Distances;
 use crate::{Error, Mesh, Result};
 use serde::{Deserialize, Serialize};
@@ -180,6 +181,8 @@ pub struct Extras<'a> {
     /// Names of files the caller wrote into the folder beside the levels (material
     /// libraries, textures), listed in the manifest.
     pub files: &'a [String],
+    /// Materials for glTF output (see [`export::gltf_document_with`]); ignored for OBJ.
+    pub materials: Option<&'a Materials>,
 }
 
 /// [`write_set`] with [`Extras`].
@@ -211,7 +214,9 @@ pub fn write_set_with(
             };
             let path = dir.join(format!("{name}.{ext}"));
             let owned: Vec<Mesh> = meshes.iter().map(|m| (*m).clone()).collect();
-            let written = export::write_gltf(&path, c, name, &owned, &coverage)?;
+            let none = Materials::default();
+            let materials = extras.materials.unwrap_or(&none);
+            let written = export::write_gltf_with(&path, c, name, &owned, &coverage, materials)?;
             let files: Vec<String> = written.iter().map(|p| rel(p)).collect();
             (files, vec![rel(&path); meshes.len()])
         }

@@ -17,5 +17,6 @@ pub mod manifest;
 pub mod mlp;
 pub mod predictor;
 mod rng;
+mod tangents;
 pub mod targets;
 pub mod train;

@@ -20,6 +20,7 @@
 
 use crate::geom::{cross, dvec, norm, sub};
 pub mod io;
+pub mod material;
 pub mod rings;
 pub mod shapes;
 pub mod topology;
@@ -27,7 +28,7 @@ pub mod validate;
 
 pub use rings::{frozen_faces, vertex_rings};
 pub use topology::Topology;
-pub use validate::{first_fatal, repair, validate, Finding, Repair, RepairLog, Report};
+pub use validate::{first_fatal, no_faces, repair, validate, Finding, Repair, RepairLog, Report};
 
 /// An indexed triangle mesh with optional per-vertex normals and UVs and optional
 /// per-face group (material) ids.

@@ -67,6 +67,9 @@ pub enum Finding {
         /// Vertex index.
         vertex: u32,
     },
+    /// The mesh has no faces (an empty file, or vertices only): no command or entry
+    /// point works on it.
+    NoFaces,
 }
 
 impl Finding {
@@ -82,6 +85,7 @@ impl Finding {
             Finding::DuplicateFace { .. } => "duplicate_face",
             Finding::UnreferencedVertex { .. } => "unreferenced_vertex",
             Finding::WeldOutOfRange { .. } => "weld_out_of_range",
+            Finding::NoFaces => "no_faces",
         }
     }
 
@@ -95,6 +99,7 @@ impl Finding {
                 | Finding::AttributeLength { .. }
                 | Finding::IndexOutOfRange { .. }
                 | Finding::WeldOutOfRange { .. }
+                | Finding::NoFaces
         )
     }
 }
@@ -132,6 +137,7 @@ impl fmt::Display for Finding {
             Finding::WeldOutOfRange { vertex } => {
                 write!(f, "vertex {vertex} has a weld id out of range")
             }
+            Finding::NoFaces => write!(f, "the mesh has no faces"),
         }
     }
 }
@@ -185,10 +191,17 @@ pub fn first_fatal(mesh: &Mesh) -> Option<Finding> {
     scan(mesh, true).findings.into_iter().next()
 }
 
+/// [`Finding::NoFaces`] if the mesh has no faces: the first check of [`validate`] and
+/// [`first_fatal`], and the one check of the entry points that do not run them
+/// (detection), so an empty mesh is refused everywhere with the same message.
+pub fn no_faces(mesh: &Mesh) -> Option<Finding> {
+    mesh.faces.is_empty().then_some(Finding::NoFaces)
+}
+
 /// All findings, or with `fatal_only` just the fatal ones (in the same order).
 fn scan(mesh: &Mesh, fatal_only: bool) -> Report {
     let n = mesh.positions.len();
-    let mut findings = Vec::new();
+    let mut findings: Vec<Finding> = no_faces(mesh).into_iter().collect();
     for (name, len, want) in [
         ("normals", mesh.normals.as_ref().map(Vec::len), n),
         ("uvs", mesh.uvs.as_ref().map(Vec::len), n),

@@ -295,9 +295,7 @@ impl Prepared {
     }
 
     fn with_tree(mesh: &Mesh, role: &str, morton: bool) -> Result<Prepared> {
-        if mesh.faces.is_empty() {
-            return Err(Error::input(format!("{role} has no faces")));
-        }
+        // No faces is the first fatal finding: "{role}: the mesh has no faces".
         if let Some(f) = validate::first_fatal(mesh) {
             return Err(Error::input(format!("{role}: {f}")));
         }

@@ -64,8 +64,8 @@ static void test_create_misuse(void) {
     d.vertex_count = 0;
     CHECK_FAIL(densify_mesh_new(&d, &m), DENSIFY_ERROR_INVALID_ARGUMENT, "vertex_count");
     d = tet_desc();
-    d.index_count = 0;
-    CHECK_FAIL(densify_mesh_new(&d, &m), DENSIFY_ERROR_INVALID_ARGUMENT, "index_count");
+    d.index_count = 0; /* no faces: refused like a file without faces (below) */
+    CHECK_FAIL(densify_mesh_new(&d, &m), DENSIFY_ERROR_INVALID_MESH, "the mesh has no faces");
     d = tet_desc();
     d.index_count = 11;
     CHECK_FAIL(densify_mesh_new(&d, &m), DENSIFY_ERROR_INVALID_ARGUMENT, "multiple of 3");
@@ -367,7 +367,7 @@ static void test_files(const char *tmpdir) {
     f = fopen(path, "w");
     fputs("v 0 0 0\nv 1 0 0\nv 0 1 0\n", f);
     fclose(f);
-    CHECK_FAIL(densify_mesh_load(path, &m), DENSIFY_ERROR_INVALID_MESH, "no faces");
+    CHECK_FAIL(densify_mesh_load(path, &m), DENSIFY_ERROR_INVALID_MESH, "nofaces.obj: the mesh has no faces");
 
     snprintf(path, sizeof path, "%s/range.obj", tmpdir);
     f = fopen(path, "w");

@@ -1,7 +1,37 @@
-//! Generated test meshes (no files needed).
+//! Generated test meshes (no files needed), and scratch folders for written files.
 #![allow(dead_code)]
 
 use densify::Mesh;
+use std::path::{Path, PathBuf};
+
+/// The variable naming a folder in which [`scratch`] folders are made and kept. The
+/// test command sets it and then runs the Khronos glTF-Validator on every glTF file the
+/// tests wrote there.
+pub const KEEP_OUTPUTS: &str = "DENSIFY_TEST_OUTPUTS";
+
+/// A fresh, empty folder for a test's files, named by `tag` (unique per test binary):
+/// under `$DENSIFY_TEST_OUTPUTS` when that is set, else under the temporary folder.
+pub fn scratch(tag: &str) -> PathBuf {
+    let exe = std::env::current_exe().ok();
+    let binary = exe
+        .as_deref()
+        .and_then(Path::file_stem)
+        .map_or("test".into(), |s| s.to_string_lossy().into_owned());
+    let d = match std::env::var_os(KEEP_OUTPUTS) {
+        Some(root) => PathBuf::from(root).join(format!("{binary}-{tag}")),
+        None => std::env::temp_dir().join(format!("densify-{binary}-{tag}-{}", std::process::id())),
+    };
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Removes a [`scratch`] folder, unless outputs are kept for checking.
+pub fn finish(dir: &Path) {
+    if std::env::var_os(KEEP_OUTPUTS).is_none() {
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+}
 
 /// An n×n quad grid on [0,1]² in the plane z = h(x, y), split into 2n² triangles.
 pub fn grid(n: usize, h: impl Fn(f32, f32) -> f32) -> Mesh {

@@ -2,45 +2,57 @@
 
 import ctypes
 import ctypes.util
+import importlib.machinery
 import os
 from pathlib import Path
+from typing import Iterator
 
 c_size = ctypes.c_size_t
 c_float_p = ctypes.POINTER(ctypes.c_float)
 c_u32_p = ctypes.POINTER(ctypes.c_uint32)
 
+SIZE_MAX = 2 ** (8 * ctypes.sizeof(c_size)) - 1
+U32_MAX = 2**32 - 1
+U64_MAX = 2**64 - 1
 
-def _candidates():
+
+def _candidates() -> Iterator[Path]:
     env = os.environ.get("DENSIFY_LIBRARY")
     if env:
         yield Path(env)
         return
-    here = Path(__file__).resolve()
-    repo = here.parents[3]  # bindings/python/densify/_lib.py -> repository root
-    targets = [Path(os.environ["CARGO_TARGET_DIR"])] if "CARGO_TARGET_DIR" in os.environ else []
-    targets.append(repo / "target")
-    for t in targets:
-        for profile in ("release", "debug"):
-            yield t / profile / "libdensify.so"
+    here = Path(__file__).resolve().parent
+    # The library that `pip install` built and placed in the package.
+    for suffix in importlib.machinery.EXTENSION_SUFFIXES:
+        yield here / ("_libdensify" + suffix)
+    # Running from a checkout (bindings/python on sys.path): the repository's build.
+    repo = here.parents[2]
+    if (repo / "Cargo.toml").is_file():
+        targets = [Path(os.environ["CARGO_TARGET_DIR"])] if "CARGO_TARGET_DIR" in os.environ else []
+        targets.append(repo / "target")
+        for t in targets:
+            for profile in ("release", "debug"):
+                yield t / profile / "libdensify.so"
     found = ctypes.util.find_library("densify")
     if found:
         yield Path(found)
 
 
-def load():
-    """The loaded library: $DENSIFY_LIBRARY, else the repository's build, else the
+def load() -> "tuple[ctypes.CDLL, str]":
+    """The loaded library and its path: $DENSIFY_LIBRARY if set, else the one
+    installed in the package, else (in a checkout) the repository's build, else the
     system's libdensify."""
     tried = []
     for path in _candidates():
         tried.append(str(path))
         if path.is_file() or "/" not in str(path):
             try:
-                return ctypes.CDLL(str(path))
+                return ctypes.CDLL(str(path)), str(path)
             except OSError:
                 continue
     raise OSError(
-        "libdensify not found (tried: %s); build it with `cargo build --release` "
-        "or set DENSIFY_LIBRARY" % ", ".join(tried)
+        "libdensify not found (tried: %s); install the package with "
+        "`pip install ./bindings/python`, or set DENSIFY_LIBRARY" % ", ".join(tried)
     )
 
 
@@ -110,6 +122,7 @@ FINDING_KINDS = [
     "duplicate_face",
     "unreferenced_vertex",
     "weld_out_of_range",
+    "no_faces",
 ]
 
 class DetectOptions(ctypes.Structure):
@@ -245,7 +258,7 @@ BUFFER_POSITIONS, BUFFER_NORMALS, BUFFER_UVS = 0, 1, 2
 ORIGIN_VERTICES, ORIGIN_FACES, ORIGIN_FROZEN_FACES = 0, 1, 2
 DETECTORS = {"ng": 0, "random": 1}
 
-lib = load()
+lib, path = load()
 st = ctypes.c_int
 vp = ctypes.c_void_p
 

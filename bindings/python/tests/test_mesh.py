@@ -75,7 +75,8 @@ def test_findings():
         (TET_POS, np.array([[0, 1, 4]]), "DENSIFY_ERROR_INVALID_MESH", "out of range"),
         (TET_POS, np.array([[0, 1, -1]]), "DENSIFY_ERROR_INVALID_MESH", "negative"),
         (np.zeros((0, 3)), TET_FACES, "DENSIFY_ERROR_INVALID_ARGUMENT", "vertex_count"),
-        (TET_POS, np.zeros((0, 3), dtype=int), "DENSIFY_ERROR_INVALID_ARGUMENT", "index_count"),
+        (TET_POS, np.zeros((0, 3), dtype=int), "DENSIFY_ERROR_INVALID_MESH", "the mesh has no faces"),
+        (TET_POS, [], "DENSIFY_ERROR_INVALID_MESH", "the mesh has no faces"),
         (np.array([[0, 0, np.nan], [1, 0, 0], [0, 1, 0]]), [[0, 1, 2]], "DENSIFY_ERROR_INVALID_MESH", "NaN"),
     ],
 )

@@ -222,7 +222,7 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let mesh = densify::mesh::io::read(&args.mesh)?;
+    let mesh = crate::read_mesh(&args.mesh)?;
     let det = args.opts.build(&args.detector, &[], Some(&mesh))?;
     let d = det.detect(&mesh)?;
     let doc = to_json(&d);

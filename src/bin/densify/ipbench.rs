@@ -45,7 +45,7 @@ pub fn run(args: Args) -> Result<()> {
         &args.dir,
         &options,
         &args.detector,
-        &densify::mesh::io::read,
+        &crate::read_mesh,
         &|name, prev| opts.build(name, prev, None),
     )?;
     if args.json {

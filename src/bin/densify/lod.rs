@@ -5,6 +5,7 @@ use densify::detect::NgOptions;
 use densify::lod::builder::{self, LodOptions, Stage};
 use densify::lod::manifest::{self, content_hash, Input, OutputFormat};
 use densify::lod::predictor::{ModelFile, Predictor};
+use densify::mesh::material::Materials;
 use densify::{Error, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
@@ -61,24 +62,39 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     let format = OutputFormat::parse(&args.format)?;
     let metro_sampling = builder::MetroSampling::parse(&args.metro_sampling)?;
-    let (mesh, input_name, hash, stem) = match &args.mesh {
+    let (mesh, input_name, hash, stem, materials) = match &args.mesh {
         Some(p) => {
             let bytes = std::fs::read(p).map_err(|source| Error::Io {
                 path: p.clone(),
                 source,
             })?;
-            let mesh = densify::mesh::io::read_bytes(&bytes, p)?;
+            let mesh = densify::mesh::io::read_file_bytes(&bytes, p)?;
+            crate::refuse_empty(p, &mesh)?;
+            // glTF output carries the input's materials; OBJ output copies its MTL.
+            let materials = match format {
+                OutputFormat::Glb | OutputFormat::Gltf => {
+                    densify::mesh::io::read_materials(p, &bytes)?
+                }
+                OutputFormat::Obj => Materials::default(),
+            };
             let stem = p
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_else(|| "mesh".into());
-            (mesh, p.display().to_string(), content_hash(&bytes), stem)
+            (
+                mesh,
+                p.display().to_string(),
+                content_hash(&bytes),
+                stem,
+                materials,
+            )
         }
         None => (
             densify::sample::bunny(),
             "sample:bunny".to_string(),
             content_hash(densify::sample::BUNNY_PLY),
             "bunny".to_string(),
+            Materials::default(),
         ),
     };
     let name = args.name.clone().unwrap_or(stem);
@@ -162,6 +178,7 @@ pub fn run(args: Args) -> Result<()> {
         manifest::Extras {
             obj_preamble: &preamble,
             files: &copied,
+            materials: Some(&materials),
         },
     )?;
     if args.json {

@@ -2,9 +2,12 @@
 //! library; each subcommand lives in its own file.
 
 use clap::{Parser, Subcommand};
+use densify::{Error, Mesh, Result};
+use std::path::Path;
 use std::process::ExitCode;
 
 mod detect;
+mod docs;
 mod info;
 mod ipbench;
 mod lod;
@@ -15,7 +18,7 @@ mod train;
 /// Level-of-detail sets that keep what matters.
 #[derive(Parser)]
 #[command(name = "densify", version, about, long_about = None)]
-struct Cli {
+pub(crate) struct Cli {
     #[command(subcommand)]
     command: Command,
 }
@@ -37,6 +40,29 @@ enum Command {
     /// Simplify a mesh to a face budget by quadric edge collapse, keeping the n-ring
     /// faces around given vertices unchanged.
     Simplify(simplify::Args),
+    /// Print the man page (or write one per command into a folder).
+    #[command(hide = true)]
+    Man(docs::ManArgs),
+    /// Print the shell completion script for bash, zsh, fish, elvish or powershell.
+    #[command(hide = true)]
+    Completions(docs::CompletionsArgs),
+}
+
+/// Reads a command's input mesh. A mesh without faces is refused here, naming the
+/// file, by the library's check (`densify::mesh::no_faces`) that every entry point
+/// makes; `info` reads with `densify::mesh::io::read` to report on it first.
+pub(crate) fn read_mesh(path: &Path) -> Result<Mesh> {
+    let mesh = densify::mesh::io::read(path)?;
+    refuse_empty(path, &mesh)?;
+    Ok(mesh)
+}
+
+/// The no-faces refusal of [`read_mesh`] for a mesh read otherwise.
+pub(crate) fn refuse_empty(path: &Path, mesh: &Mesh) -> Result<()> {
+    match densify::mesh::no_faces(mesh) {
+        Some(f) => Err(Error::input(format!("{}: {f}", path.display()))),
+        None => Ok(()),
+    }
 }
 
 fn main() -> ExitCode {
@@ -57,6 +83,8 @@ fn main() -> ExitCode {
         Command::Lod(a) => lod::run(a),
         Command::Metro(a) => metro::run(a),
         Command::Simplify(a) => simplify::run(a),
+        Command::Man(a) => docs::man(a),
+        Command::Completions(a) => docs::completions(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -33,8 +33,8 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let a = densify::mesh::io::read(&args.a)?;
-    let b = densify::mesh::io::read(&args.b)?;
+    let a = crate::read_mesh(&args.a)?;
+    let b = crate::read_mesh(&args.b)?;
     let options = MetroOptions {
         samples: args.samples,
         sampling: Sampling {

@@ -121,7 +121,7 @@ fn read_vertices(path: &Path) -> Result<Vec<u32>> {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let mesh = io::read(&args.mesh)?;
+    let mesh = crate::read_mesh(&args.mesh)?;
     let nf = mesh.faces.len();
     let mut opts = SimplifyOptions::default()
         .strict_freeze(args.strict_freeze)

@@ -126,7 +126,8 @@ pub fn run(args: Args) -> Result<()> {
             used.push(serde_json::json!({"name": name, "faces": e.sample.faces, "sha256": hash}));
             continue;
         }
-        let mesh = io::read_bytes(&bytes, p)?;
+        let mesh = io::read_file_bytes(&bytes, p)?;
+        crate::refuse_empty(p, &mesh)?;
         if args.max_faces.is_some_and(|m| mesh.face_count() > m) {
             eprintln!(
                 "[{}/{}] {name}: {} faces, skipped (--max-faces)",

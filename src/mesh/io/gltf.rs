@@ -28,6 +28,7 @@
 //! group, each instanced by an untransformed node.
 
 use super::parse_error;
+use crate::mesh::material::{AlphaMode, ImageSet, Material, Materials, Sampler, Texture};
 use crate::mesh::Group;
 use crate::{Error, Mesh, Result};
 use base64::Engine as _;
@@ -46,8 +47,9 @@ const IDENTITY: M4 = [
     [0.0, 0.0, 0.0, 1.0],
 ];
 
-/// Reads glTF JSON or GLB. `base` is the folder for external buffers.
-pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mesh> {
+/// Parses and validates glTF JSON or GLB and loads its buffers. `base` is the folder
+/// for external buffers.
+fn open(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<(gltf::Document, Vec<Vec<u8>>)> {
     let err = |m: String| parse_error(path, None, m);
     // The gltf crate (1.4) underflows on a GLB whose declared length is below the
     // 12-byte header; check that here.
@@ -80,8 +82,15 @@ pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mes
     let blob = g.blob;
     let doc = gltf::Document::from_json(g.document.into_json())
         .map_err(|e| err(format!("invalid glTF: {e}")))?;
+    let buffers = load_buffers(&doc, blob.as_deref(), path, base)?;
+    Ok((doc, buffers))
+}
+
+/// Reads glTF JSON or GLB. `base` is the folder for external buffers.
+pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mesh> {
+    let err = |m: String| parse_error(path, None, m);
+    let (doc, buffers) = open(bytes, path, base)?;
     let doc = &doc;
-    let buffers = load_buffers(doc, blob.as_deref(), path, base)?;
 
     let transforms = mesh_transforms(doc);
     let mut mesh = Mesh::default();
@@ -234,6 +243,176 @@ pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mes
     Ok(mesh)
 }
 
+/// The materials of a glTF/GLB (see [`crate::mesh::material`]), named as [`read`]
+/// names the face groups' materials (the name, or `material{i}` without one). Core
+/// metallic-roughness properties, textures with their samplers and images are kept;
+/// a texture read with another set than TEXCOORD_0 (the one the reader keeps) and
+/// material extensions are left out with a warning.
+pub(crate) fn read_materials(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Materials> {
+    let (doc, buffers) = open(bytes, path, base)?;
+    let root = serde_json::to_value(doc.as_json())
+        .map_err(|e| parse_error(path, None, format!("glTF JSON: {e}")))?;
+    let list = |k: &str| root[k].as_array().cloned().unwrap_or_default();
+    let (textures, images_json, samplers, views) = (
+        list("textures"),
+        list("images"),
+        list("samplers"),
+        list("bufferViews"),
+    );
+    let mut images = ImageSet::default();
+    let mut out = Vec::new();
+    for (i, m) in list("materials").iter().enumerate() {
+        let name = m["name"]
+            .as_str()
+            .map_or(format!("material{i}"), str::to_string);
+        let warn = |what: String| log::warn!("{}: material {name}: {what}", path.display());
+        if m.get("extensions")
+            .is_some_and(|e| e.as_object().is_some_and(|o| !o.is_empty()))
+        {
+            warn("material extensions are not carried over".into());
+        }
+        let mut texture =
+            |info: &serde_json::Value, slot: &str, scale_key: &str| -> Result<Option<Texture>> {
+                if info.is_null() {
+                    return Ok(None);
+                }
+                if info["texCoord"].as_u64().unwrap_or(0) != 0 {
+                    warn(format!(
+                        "{slot} reads TEXCOORD_{}; left out",
+                        info["texCoord"]
+                    ));
+                    return Ok(None);
+                }
+                let t = info["index"]
+                    .as_u64()
+                    .and_then(|t| textures.get(t as usize));
+                let Some(t) = t else {
+                    return Err(parse_error(
+                        path,
+                        None,
+                        format!("material {i}: {slot} has no valid texture index"),
+                    ));
+                };
+                let Some(src) = t["source"].as_u64() else {
+                    warn(format!(
+                        "{slot}: texture without a core image source; left out"
+                    ));
+                    return Ok(None);
+                };
+                let Some(img) = images_json.get(src as usize) else {
+                    return Err(parse_error(
+                        path,
+                        None,
+                        format!("texture refers to image {src}, which does not exist"),
+                    ));
+                };
+                let what = format!("image {src}");
+                let file_name = img["name"].as_str().map(str::to_string).or_else(|| {
+                    img["uri"]
+                        .as_str()
+                        .filter(|u| !u.starts_with("data:"))
+                        .map(|u| {
+                            let d = percent_decode(u);
+                            d.rsplit('/').next().unwrap_or("image").to_string()
+                        })
+                });
+                let got = images.get_or_add(&what, || {
+                    let bytes = match (img["bufferView"].as_u64(), img["uri"].as_str()) {
+                        (Some(v), _) => {
+                            let view = views.get(v as usize).ok_or_else(|| {
+                                parse_error(path, None, format!("{what}: no buffer view {v}"))
+                            })?;
+                            let b = view["buffer"].as_u64().unwrap_or(u64::MAX) as usize;
+                            let off = view["byteOffset"].as_u64().unwrap_or(0) as usize;
+                            let len = view["byteLength"].as_u64().unwrap_or(0) as usize;
+                            buffers
+                                .get(b)
+                                .and_then(|data| data.get(off..off.checked_add(len)?))
+                                .ok_or_else(|| {
+                                    parse_error(
+                                        path,
+                                        None,
+                                        format!("{what}: its buffer view runs past its buffer"),
+                                    )
+                                })?
+                                .to_vec()
+                        }
+                        (None, Some(uri)) => uri_bytes(uri, &what, path, base)?,
+                        (None, None) => {
+                            return Err(parse_error(
+                                path,
+                                None,
+                                format!("{what} has neither a buffer view nor a URI"),
+                            ))
+                        }
+                    };
+                    Ok((file_name.unwrap_or_else(|| format!("image{src}")), bytes))
+                })?;
+                let Some(image) = got else {
+                    warn(format!("{slot}: {what} is neither PNG nor JPEG; left out"));
+                    return Ok(None);
+                };
+                let smp = t["sampler"].as_u64().and_then(|k| samplers.get(k as usize));
+                let field = |k: &str| smp.and_then(|s| s[k].as_u64()).map(|x| x as u32);
+                Ok(Some(Texture {
+                    image,
+                    sampler: Sampler {
+                        mag_filter: field("magFilter"),
+                        min_filter: field("minFilter"),
+                        wrap_s: field("wrapS"),
+                        wrap_t: field("wrapT"),
+                    },
+                    scale: if scale_key.is_empty() {
+                        1.0
+                    } else {
+                        info[scale_key].as_f64().unwrap_or(1.0) as f32
+                    },
+                }))
+            };
+        let pbr = &m["pbrMetallicRoughness"];
+        let factors = |v: &serde_json::Value, default: &[f32]| -> Vec<f32> {
+            match v.as_array() {
+                Some(a) if a.len() == default.len() => a
+                    .iter()
+                    .zip(default)
+                    .map(|(x, d)| (x.as_f64().map_or(*d, |x| x as f32)).clamp(0.0, 1.0))
+                    .collect(),
+                _ => default.to_vec(),
+            }
+        };
+        let unit = |v: &serde_json::Value| v.as_f64().map(|x| (x as f32).clamp(0.0, 1.0));
+        let mut mat = Material::new(name.clone());
+        let c = factors(&pbr["baseColorFactor"], &[1.0; 4]);
+        mat.base_color = [c[0], c[1], c[2], c[3]];
+        mat.base_color_texture = texture(&pbr["baseColorTexture"], "baseColorTexture", "")?;
+        mat.metallic = unit(&pbr["metallicFactor"]).unwrap_or(1.0);
+        mat.roughness = unit(&pbr["roughnessFactor"]).unwrap_or(1.0);
+        mat.metallic_roughness_texture = texture(
+            &pbr["metallicRoughnessTexture"],
+            "metallicRoughnessTexture",
+            "",
+        )?;
+        mat.normal_texture = texture(&m["normalTexture"], "normalTexture", "scale")?;
+        mat.occlusion_texture = texture(&m["occlusionTexture"], "occlusionTexture", "strength")?;
+        let e = factors(&m["emissiveFactor"], &[0.0; 3]);
+        mat.emissive = [e[0], e[1], e[2]];
+        mat.emissive_texture = texture(&m["emissiveTexture"], "emissiveTexture", "")?;
+        mat.alpha_mode = match m["alphaMode"].as_str() {
+            Some("MASK") => AlphaMode::Mask {
+                cutoff: m["alphaCutoff"].as_f64().unwrap_or(0.5) as f32,
+            },
+            Some("BLEND") => AlphaMode::Blend,
+            _ => AlphaMode::Opaque,
+        };
+        mat.double_sided = m["doubleSided"].as_bool().unwrap_or(false);
+        out.push(mat);
+    }
+    Ok(Materials {
+        materials: out,
+        images: images.images,
+    })
+}
+
 fn load_buffers(
     doc: &gltf::Document,
     blob: Option<&[u8]>,
@@ -253,38 +432,7 @@ fn load_buffers(
                 })?
                 .to_vec(),
             gltf::buffer::Source::Uri(uri) => {
-                if let Some(rest) = uri.strip_prefix("data:") {
-                    let (_, payload) = rest.split_once(";base64,").ok_or_else(|| {
-                        err(format!(
-                            "buffer {}: only base64 data URIs are supported",
-                            b.index()
-                        ))
-                    })?;
-                    base64::engine::general_purpose::STANDARD
-                        .decode(payload)
-                        .map_err(|e| err(format!("buffer {}: bad base64 data: {e}", b.index())))?
-                } else {
-                    let rel = percent_decode(uri);
-                    let rel = Path::new(&rel);
-                    if uri.contains(':')
-                        || !rel
-                            .components()
-                            .all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
-                    {
-                        return Err(err(format!(
-                            "buffer {}: URI `{uri}` is not a relative path inside the glTF's folder",
-                            b.index()
-                        )));
-                    }
-                    let dir = base.ok_or_else(|| {
-                        err(format!(
-                            "buffer {}: external file `{uri}` cannot be resolved for a glTF read from memory",
-                            b.index()
-                        ))
-                    })?;
-                    let full = dir.join(rel);
-                    std::fs::read(&full).map_err(|source| Error::Io { path: full, source })?
-                }
+                uri_bytes(uri, &format!("buffer {}", b.index()), path, base)?
             }
         };
         if data.len() < b.length() {
@@ -298,6 +446,38 @@ fn load_buffers(
         out.push(data);
     }
     Ok(out)
+}
+
+/// The bytes a buffer or image URI names: a base64 `data:` URI, or a file relative to
+/// the glTF's folder `base` (no absolute paths, no `..`). `what` names it in errors.
+fn uri_bytes(uri: &str, what: &str, path: &Path, base: Option<&Path>) -> Result<Vec<u8>> {
+    let err = |m: String| parse_error(path, None, m);
+    if let Some(rest) = uri.strip_prefix("data:") {
+        let (_, payload) = rest
+            .split_once(";base64,")
+            .ok_or_else(|| err(format!("{what}: only base64 data URIs are supported")))?;
+        return base64::engine::general_purpose::STANDARD
+            .decode(payload)
+            .map_err(|e| err(format!("{what}: bad base64 data: {e}")));
+    }
+    let rel = percent_decode(uri);
+    let rel = Path::new(&rel);
+    if uri.contains(':')
+        || !rel
+            .components()
+            .all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
+    {
+        return Err(err(format!(
+            "{what}: URI `{uri}` is not a relative path inside the glTF's folder"
+        )));
+    }
+    let dir = base.ok_or_else(|| {
+        err(format!(
+            "{what}: external file `{uri}` cannot be resolved for a glTF read from memory"
+        ))
+    })?;
+    let full = dir.join(rel);
+    std::fs::read(&full).map_err(|source| Error::Io { path: full, source })
 }
 
 fn percent_decode(s: &str) -> String {

@@ -23,6 +23,7 @@
 //! [`validate`]: mod@crate::mesh::validate
 
 mod gltf;
+mod mtl;
 mod obj;
 mod off;
 mod ply;
@@ -31,6 +32,7 @@ mod text;
 
 pub use ply::PlyEncoding;
 
+use crate::mesh::material::{ImageSet, Materials};
 use crate::{Error, Mesh, Result};
 use std::fs;
 use std::io::Write;
@@ -152,6 +154,70 @@ pub fn read(path: &Path) -> Result<Mesh> {
     let format = detect(path, &bytes)?;
     let base = path.parent().map(Path::to_path_buf);
     parse_with_base(&bytes, format, path, base.as_deref())
+}
+
+/// The materials of the mesh file at `path` whose content is `bytes` (see
+/// [`crate::mesh::material`]): for an OBJ, those of the MTL libraries its `mtllib`
+/// lines name, converted to glTF's metallic-roughness model (the rules are in the
+/// `mtl` module's docs); for glTF/GLB, its own; none for the other formats. Files are
+/// found relative to `path`; a library or texture that is missing, or an image that is
+/// neither PNG nor JPEG, is left out with a warning. A malformed MTL is an
+/// [`Error::Parse`] naming its line.
+pub fn read_materials(path: &Path, bytes: &[u8]) -> Result<Materials> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    match detect(path, bytes)? {
+        Format::Gltf | Format::Glb => gltf::read_materials(bytes, path, Some(dir)),
+        Format::Obj => {
+            let mut images = ImageSet::default();
+            let mut materials = Vec::new();
+            for (_, line) in text::lines(bytes) {
+                let line = text::strip_comment(line);
+                let mut tok = text::tokens(line);
+                if tok.next() != Some(b"mtllib".as_slice()) {
+                    continue;
+                }
+                let rest = String::from_utf8_lossy(line)
+                    .trim()
+                    .trim_start_matches("mtllib")
+                    .trim()
+                    .to_string();
+                // One file name with spaces, or several separated by spaces.
+                let files: Vec<String> = if dir.join(&rest).is_file() {
+                    vec![rest]
+                } else {
+                    rest.split_whitespace().map(str::to_string).collect()
+                };
+                for f in files {
+                    let lib = dir.join(f.replace('\\', "/"));
+                    match fs::read(&lib) {
+                        Ok(text) => materials.extend(mtl::parse(&text, &lib, &mut images)?),
+                        Err(e) => log::warn!(
+                            "{}: material library {}: {e}; its materials are left out",
+                            path.display(),
+                            lib.display()
+                        ),
+                    }
+                }
+            }
+            Ok(Materials {
+                materials,
+                images: images.images,
+            })
+        }
+        _ => Ok(Materials::default()),
+    }
+}
+
+/// Parses the `bytes` read from the file at `path`: [`read()`] without reading the file
+/// (for callers that also need its bytes), so a glTF's external buffers are found
+/// beside it.
+pub fn read_file_bytes(bytes: &[u8], path: &Path) -> Result<Mesh> {
+    let format = detect(path, bytes)?;
+    let base = path.parent().map(Path::to_path_buf);
+    parse_with_base(bytes, format, path, base.as_deref())
 }
 
 /// Parses a mesh held in memory. `name` is used in error messages and for format

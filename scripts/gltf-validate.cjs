@@ -20,7 +20,7 @@ for (let i = 0; i < rest.length; i++) {
 }
 
 function collect(p, out) {
-  const st = fs.statSync(p);
+  const st = fs.lstatSync(p);
   if (st.isDirectory()) {
     for (const e of fs.readdirSync(p).sort()) collect(path.join(p, e), out);
   } else if (/\.(glb|gltf)$/i.test(p)) {

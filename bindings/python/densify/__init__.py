@@ -68,13 +68,13 @@ class DensifyError(Exception):
 
 def _check(status: int) -> None:
     if status != 0:
-        name = lib.densify_status_name(status).decode()
-        raise DensifyError(name, lib.densify_last_error_message().decode(errors="replace"))
+        name = str(lib.densify_status_name(status).decode())
+        raise DensifyError(name, str(lib.densify_last_error_message().decode(errors="replace")))
 
 
 def version() -> str:
     """The library's version string, "MAJOR.MINOR.PATCH"."""
-    return lib.densify_version().decode()
+    return str(lib.densify_version().decode())
 
 
 # ---- argument checks: every value is checked here, before it becomes a C value ----
@@ -153,8 +153,8 @@ class Mesh:
 
     >>> m = densify.Mesh.from_arrays([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],
     ...                              [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
-    >>> m.face_count, m.info()["genus"], m.positions.dtype
-    (4, 0, dtype('float32'))
+    >>> m.face_count, m.info()["genus"], m.positions.shape, m.faces.dtype == np.uint32
+    (4, 0, (4, 3), True)
     """
 
     def __init__(self, handle: int) -> None:
@@ -299,7 +299,7 @@ class Mesh:
         i = _lib.MeshInfo()
         i.size = ctypes.sizeof(i)
         _check(lib.densify_mesh_get_info(self._handle(), ctypes.byref(i)))
-        out: Dict[str, Any] = {name: getattr(i, name) for name, _ in _lib.MeshInfo._fields_ if name != "size"}
+        out: Dict[str, Any] = {name: getattr(i, name) for name in _lib.field_names(_lib.MeshInfo)}
         out["bbox_min"] = list(i.bbox_min)
         out["bbox_max"] = list(i.bbox_max)
         out["genus"] = None if i.genus < 0 else i.genus
@@ -446,7 +446,7 @@ class Simplified:
             st = _lib.SimplifyStats()
             st.size = ctypes.sizeof(st)
             _check(lib.densify_simplified_stats(handle, ctypes.byref(st)))
-            self.stats = {name: getattr(st, name) for name, _ in _lib.SimplifyStats._fields_ if name != "size"}
+            self.stats = {name: getattr(st, name) for name in _lib.field_names(_lib.SimplifyStats)}
             r = lib.densify_simplified_reason(handle)
             self.reason = r.decode() if r else None
 
@@ -566,8 +566,8 @@ def metro(reference: Mesh, approximation: Mesh, samples: Optional[int] = None) -
     _check(lib.densify_metro(a._handle(), b._handle(), ctypes.byref(o), ctypes.byref(r)))
     return {
         name: getattr(r, name)
-        for name, _ in _lib.MetroResult._fields_
-        if name not in ("size", "region_hausdorff", "region_samples")
+        for name in _lib.field_names(_lib.MetroResult)
+        if name not in ("region_hausdorff", "region_samples")
     }
 
 
@@ -590,9 +590,8 @@ class LodLevel:
 
     def __init__(self, mesh: Mesh, info: Any) -> None:
         self.mesh = mesh
-        for name, _ in _lib.LodLevel._fields_:
-            if name != "size":
-                setattr(self, name, getattr(info, name))
+        for name in _lib.field_names(_lib.LodLevel):
+            setattr(self, name, getattr(info, name))
 
 
 def build_lods(

@@ -5,7 +5,7 @@ import ctypes.util
 import importlib.machinery
 import os
 from pathlib import Path
-from typing import Iterator
+from typing import Any, Iterator, List
 
 c_size = ctypes.c_size_t
 c_float_p = ctypes.POINTER(ctypes.c_float)
@@ -254,6 +254,11 @@ class LodLevel(ctypes.Structure):
     ]
 
 
+def field_names(struct: Any) -> List[str]:
+    """The field names of a ctypes structure, ``size`` excluded."""
+    return [f[0] for f in struct._fields_ if f[0] != "size"]
+
+
 BUFFER_POSITIONS, BUFFER_NORMALS, BUFFER_UVS = 0, 1, 2
 ORIGIN_VERTICES, ORIGIN_FACES, ORIGIN_FROZEN_FACES = 0, 1, 2
 DETECTORS = {"ng": 0, "random": 1}
@@ -263,7 +268,7 @@ st = ctypes.c_int
 vp = ctypes.c_void_p
 
 
-def _sig(name, restype, *argtypes):
+def _sig(name: str, restype: Any, *argtypes: Any) -> None:
     f = getattr(lib, name)
     f.restype = restype
     f.argtypes = list(argtypes)

@@ -1,6 +1,7 @@
 """Detection, frozen sets, simplification, Metro and files through the bindings."""
 
 import ctypes
+import json
 from pathlib import Path
 
 import numpy as np
@@ -127,3 +128,34 @@ def test_lod_set_with_given_counts(tmp_path):
     with pytest.raises(densify.DensifyError) as e:
         densify.build_lods(m, face_counts=[2000, 3000], nodes=30)
     assert e.value.status == "DENSIFY_ERROR_INVALID_ARGUMENT"
+
+
+def test_lod_glb_carries_the_obj_materials(tmp_path):
+    # A textured height field: OBJ + MTL + PNG, as exported by modelling tools.
+    data = Path(__file__).resolve().parents[3] / "tests" / "data" / "materials"
+    n = 40
+    lines = ["mtllib paint.mtl", "usemtl paint"]
+    for j in range(n + 1):
+        for i in range(n + 1):
+            x, y = i / n, j / n
+            lines += ["v %r %r %r" % (x, y, float(0.1 * np.sin(6 * x) * np.cos(5 * y))), "vt %r %r" % (x, y)]
+    for j in range(n):
+        for i in range(n):
+            a, b, c, d = (j * (n + 1) + i + 1, j * (n + 1) + i + 2, (j + 1) * (n + 1) + i + 2, (j + 1) * (n + 1) + i + 1)
+            lines += ["f %d/%d %d/%d %d/%d" % (a, a, b, b, c, c), "f %d/%d %d/%d %d/%d" % (a, a, c, c, d, d)]
+    (tmp_path / "field.obj").write_text("\n".join(lines) + "\n")
+    (tmp_path / "paint.mtl").write_text("newmtl paint\nKd 0.5 0.25 1\nmap_Kd checker.png\n")
+    (tmp_path / "checker.png").write_bytes((data / "checker.png").read_bytes())
+    m = densify.Mesh.load(tmp_path / "field.obj")
+    densify.build_lods(m, face_counts=[1600, 800], nodes=30, gltf_path=tmp_path / "lods.glb")
+    glb = (tmp_path / "lods.glb").read_bytes()
+    json_len = int.from_bytes(glb[12:16], "little")
+    doc = json.loads(glb[20 : 20 + json_len])
+    bin_start = 20 + json_len + 8
+    pbr = doc["materials"][0]["pbrMetallicRoughness"]
+    assert doc["materials"][0]["name"] == "paint"
+    assert pbr["baseColorFactor"] == [0.5, 0.25, 1.0, 1.0]
+    image = doc["images"][doc["textures"][pbr["baseColorTexture"]["index"]]["source"]]
+    view = doc["bufferViews"][image["bufferView"]]
+    start = bin_start + view.get("byteOffset", 0)
+    assert glb[start : start + view["byteLength"]] == (data / "checker.png").read_bytes()

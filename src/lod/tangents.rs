@@ -7,6 +7,10 @@
 //! attribute every viewer would generate its own (the glTF-Validator warns that this
 //! is not portable).
 //!
+//! The tangents are computed from the texture coordinates as glTF stores them (v
+//! flipped from the mesh's OBJ convention, as the writer flips them), which is what a
+//! viewer does when the attribute is missing (specification §3.7.2.1).
+//!
 //! Outline: MikkTSpace gives one tangent (xyz, handedness w = ±1) per face corner;
 //! corners of a vertex whose tangents differ (UV seams, mirrored UVs) are split into
 //! separate vertices, identical ones share a vertex. A mesh without normals first gets
@@ -97,7 +101,9 @@ impl bevy_mikktspace::Geometry for Corners<'_> {
     }
 
     fn tex_coord(&self, face: usize, vert: usize) -> [f32; 2] {
-        self.uvs[self.vertex(face, vert)]
+        // glTF's v runs down the image: the writer stores 1 - v.
+        let [u, v] = self.uvs[self.vertex(face, vert)];
+        [u, 1.0 - v]
     }
 
     fn set_tangent_encoded(&mut self, tangent: [f32; 4], face: usize, vert: usize) {
@@ -162,7 +168,8 @@ fn unit_tangent(t: [f32; 4], n: [f32; 3]) -> [f32; 4] {
 mod tests {
     use super::*;
 
-    /// A unit square in z = 0 with UVs = (x, y): tangent +x, bitangent +y, w = +1.
+    /// A unit square in z = 0 with UVs = (x, y): tangent +x; glTF's v = 1 - y grows
+    /// along -y, so the bitangent n × t · w = +y · w needs w = -1.
     #[test]
     fn a_planar_square_gets_the_u_direction() {
         let mut m = Mesh::from_triangles(
@@ -183,7 +190,7 @@ mod tests {
                 (x[0] - 1.0).abs() < 1e-6 && x[1].abs() < 1e-6 && x[2].abs() < 1e-6,
                 "{x:?}"
             );
-            assert_eq!(x[3], 1.0);
+            assert_eq!(x[3], -1.0);
         }
         // Mirrored UVs on the second triangle: its corners get w = -1, and the two
         // shared vertices are split.
@@ -191,7 +198,7 @@ mod tests {
         m.faces = vec![[0, 1, 2], [0, 2, 3]];
         let (out, t) = with_tangents(&m);
         assert_eq!((out.face_count(), out.vertex_count()), (2, 6));
-        assert_eq!(t.iter().filter(|x| x[3] == -1.0).count(), 3);
+        assert_eq!(t.iter().filter(|x| x[3] == 1.0).count(), 3);
         assert!(t
             .iter()
             .all(|x| (norm([x[0] as f64, x[1] as f64, x[2] as f64]) - 1.0).abs() < 1e-6));

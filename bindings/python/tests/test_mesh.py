@@ -18,6 +18,9 @@ def test_version_matches_cargo_toml():
     cargo = (Path(__file__).resolve().parents[3] / "Cargo.toml").read_text()
     want = re.search(r'^version = "(.*)"', cargo, re.M).group(1)
     assert densify.version() == want
+    # The Python package is versioned with the library it ships.
+    pyproject = (Path(__file__).resolve().parents[1] / "pyproject.toml").read_text()
+    assert re.search(r'^version = "(.*)"', pyproject, re.M).group(1) == want
 
 
 def test_struct_layouts_match_the_library():

@@ -183,6 +183,14 @@ fn gltf_output_writes_the_images_beside_it() {
     lod(&out.join("field.gltf"), &again, "glb");
     let (doc2, bin2) = parse_glb(&std::fs::read(again.join("field.glb")).unwrap()).unwrap();
     check_materials(&doc2, &|i| glb_image(&doc2, &bin2, i));
+    // A .gltf whose image file is gone still reads; that texture is left out.
+    std::fs::remove_file(out.join("flat_normal.png")).unwrap();
+    let third = dir.join("third");
+    lod(&out.join("field.gltf"), &third, "glb");
+    let (doc3, bin3) = parse_glb(&std::fs::read(third.join("field.glb")).unwrap()).unwrap();
+    assert!(doc3["materials"][0].get("normalTexture").is_none());
+    let base = &doc3["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"];
+    assert_eq!(glb_image(&doc3, &bin3, image_of(&doc3, base)), CHECKER);
     common::finish(&dir);
 }
 

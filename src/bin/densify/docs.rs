@@ -62,7 +62,12 @@ pub fn man(args: ManArgs) -> Result<()> {
 
 /// Runs `densify completions`.
 pub fn completions(args: CompletionsArgs) -> Result<()> {
+    use std::io::Write;
     let mut cmd = crate::Cli::command();
-    clap_complete::generate(args.shell, &mut cmd, "densify", &mut std::io::stdout());
+    // Into memory first: the generator panics on a write error, and a closed pipe
+    // (`densify completions bash | head`) is not an error.
+    let mut script = Vec::new();
+    clap_complete::generate(args.shell, &mut cmd, "densify", &mut script);
+    let _ = std::io::stdout().write_all(&script);
     Ok(())
 }

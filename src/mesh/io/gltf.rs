@@ -246,8 +246,9 @@ pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mes
 /// The materials of a glTF/GLB (see [`crate::mesh::material`]), named as [`read`]
 /// names the face groups' materials (the name, or `material{i}` without one). Core
 /// metallic-roughness properties, textures with their samplers and images are kept;
-/// a texture read with another set than TEXCOORD_0 (the one the reader keeps) and
-/// material extensions are left out with a warning.
+/// a texture read with another set than TEXCOORD_0 (the one the reader keeps), an
+/// image that cannot be read or is neither PNG nor JPEG, and material extensions are
+/// left out with a warning.
 pub(crate) fn read_materials(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Materials> {
     let (doc, buffers) = open(bytes, path, base)?;
     let root = serde_json::to_value(doc.as_json())
@@ -347,7 +348,16 @@ pub(crate) fn read_materials(bytes: &[u8], path: &Path, base: Option<&Path>) -> 
                         }
                     };
                     Ok((file_name.unwrap_or_else(|| format!("image{src}")), bytes))
-                })?;
+                });
+                // An image that cannot be read leaves the texture out, as for an MTL;
+                // the mesh itself is fine.
+                let got = match got {
+                    Ok(g) => g,
+                    Err(e) => {
+                        warn(format!("{slot}: {e}; left out"));
+                        return Ok(None);
+                    }
+                };
                 let Some(image) = got else {
                     warn(format!("{slot}: {what} is neither PNG nor JPEG; left out"));
                     return Ok(None);

@@ -183,10 +183,16 @@ fn gltf_output_writes_the_images_beside_it() {
     lod(&out.join("field.gltf"), &again, "glb");
     let (doc2, bin2) = parse_glb(&std::fs::read(again.join("field.glb")).unwrap()).unwrap();
     check_materials(&doc2, &|i| glb_image(&doc2, &bin2, i));
-    // A .gltf whose image file is gone still reads; that texture is left out.
-    std::fs::remove_file(out.join("flat_normal.png")).unwrap();
+    // A .gltf whose image file is gone still reads; that texture is left out. (The
+    // broken copy goes to the temporary folder: the kept outputs are all valid.)
+    let broken = std::env::temp_dir().join(format!("densify-broken-gltf-{}", std::process::id()));
+    std::fs::create_dir_all(&broken).unwrap();
+    for f in ["field.gltf", "field.bin", "checker.png"] {
+        std::fs::copy(out.join(f), broken.join(f)).unwrap();
+    }
     let third = dir.join("third");
-    lod(&out.join("field.gltf"), &third, "glb");
+    lod(&broken.join("field.gltf"), &third, "glb");
+    std::fs::remove_dir_all(&broken).unwrap();
     let (doc3, bin3) = parse_glb(&std::fs::read(third.join("field.glb")).unwrap()).unwrap();
     assert!(doc3["materials"][0].get("normalTexture").is_none());
     let base = &doc3["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"];

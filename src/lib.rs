@@ -13,7 +13,10 @@
 //! - [`metro`]: Metro surface error (sampling, BVH closest points, statistics) between
 //!   a reference mesh and an approximation.
 //! - [`detect`]: interest-point detectors (neural gas, random baseline) behind one trait.
-//! - [`ipbench`]: the human-marked interest point benchmark (FNE, FPE, WME).
+//! - [`ipbench`]: the human-marked interest point benchmark (FNE, FPE, WME) and the
+//!   error of LOD sets where people look.
+//! - [`learn`]: the small network, L-BFGS and seeded generator that the face-count
+//!   predictor and the learned interest-point scorer share.
 //! - [`sample`]: the embedded sample mesh (the Stanford Bunny).
 //! - [`simplify`]: quadric edge collapse to a face budget with a frozen face set.
 #![deny(unsafe_code)]
@@ -25,6 +28,7 @@ pub mod detect;
 pub mod error;
 pub mod geom;
 pub mod ipbench;
+pub mod learn;
 pub mod lod;
 pub mod mesh;
 pub mod metro;

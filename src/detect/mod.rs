@@ -16,8 +16,10 @@
 //! - [`map`]: nearest-vertex mapping of points to the mesh.
 //! - [`grid`]: exact 1- and 2-nearest-neighbour search on a uniform grid.
 
+pub mod features;
 pub mod graph;
 pub mod grid;
+pub mod learned;
 pub mod map;
 pub mod ng;
 pub mod random;
@@ -50,9 +52,29 @@ pub struct Detection {
     pub seconds: f64,
     /// Seconds per stage, in order (for profiles; empty when the detector has no stages).
     pub stages: Vec<(String, f64)>,
+    /// Per-vertex importance in [0, 1], indexed like the mesh's vertices (seam copies
+    /// carry their weld root's value); empty when the detector has no field.
+    #[serde(skip)]
+    pub field: Vec<f32>,
 }
 
 impl Detection {
+    /// A detection of the caller's vertices (indices into `mesh`'s vertices): checked
+    /// against the mesh, mapped to their weld roots, sorted and deduplicated.
+    pub fn from_vertices(mesh: &Mesh, vertices: &[u32]) -> Result<Detection> {
+        let n = mesh.positions.len();
+        if let Some(&v) = vertices.iter().find(|&&v| v as usize >= n) {
+            return Err(Error::input(format!(
+                "interest vertex {v} is out of range: the mesh has {n} vertices"
+            )));
+        }
+        let mut v: Vec<u32> = vertices.iter().map(|&v| mesh.weld_id(v)).collect();
+        v.sort_unstable();
+        v.dedup();
+        let params = serde_json::json!({ "count": v.len() });
+        Ok(Detection::with_vertices("given", params, mesh, v))
+    }
+
     /// Builds `points` from `vertices` (which must already be sorted and unique).
     pub(crate) fn with_vertices(
         detector: &str,
@@ -73,6 +95,7 @@ impl Detection {
             interest_nodes: Vec::new(),
             seconds: 0.0,
             stages: Vec::new(),
+            field: Vec::new(),
         }
     }
 }

@@ -22,6 +22,8 @@
 //! - Averages: plain means over the models whose ground truth is non-empty.
 //! - Radii: r = i/200 for i = 0..=24 (0 to 0.12 in steps of 0.005).
 
+pub mod roi;
+
 use crate::detect::Detector;
 use crate::mesh::Topology;
 use crate::{Error, Mesh, Result};

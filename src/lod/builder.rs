@@ -30,6 +30,7 @@
 //! than a dense run's (BENCHMARKS.md, "Whole `densify lod`").
 
 use super::descriptor::{self, Interest};
+use super::importance::{self, WeightOptions, WeightSource};
 use super::levels::{self, FaceRange, LevelSpec};
 use super::predictor::{FaceSource, Predictor};
 use crate::detect::{Detection, Detector, NgDetector, NgOptions};
@@ -37,7 +38,7 @@ use crate::mesh::{vertex_rings, Topology};
 use crate::metro::{MetroOptions, MetroReport, Reference};
 use crate::simplify::{Simplified, Simplifier, SimplifyOptions};
 use crate::{Error, Mesh, Result};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -60,6 +61,32 @@ pub const DEFAULT_METRO_SAMPLES: u64 = 50_000;
 
 pub use crate::metro::MetroSampling;
 
+/// How an LOD set keeps the surface around the interest points.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "mode", rename_all = "snake_case")]
+pub enum Preserve {
+    /// Plain quadric simplification: the interest points play no part.
+    None,
+    /// The paper's method: the faces of the n-ring around each interest point are
+    /// frozen and come out bit-identical (ring sizes from [`LodOptions::rings`]).
+    Freeze,
+    /// Importance-weighted quadrics ([`super::importance`]): the quadrics of the
+    /// vertices near the interest points are scaled up, so detail there is removed
+    /// later, and nothing is frozen.
+    Weight(WeightOptions),
+}
+
+impl Preserve {
+    /// The mode's name (`none`, `freeze`, `weight`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Preserve::None => "none",
+            Preserve::Freeze => "freeze",
+            Preserve::Weight(_) => "weight",
+        }
+    }
+}
+
 /// Settings of [`build`].
 #[derive(Debug, Clone)]
 pub struct LodOptions {
@@ -72,6 +99,12 @@ pub struct LodOptions {
     pub rings: Option<Vec<usize>>,
     /// Neural gas settings (default: [`NgOptions::default`]).
     pub detector: NgOptions,
+    /// Interest points given by the caller (e.g. [`Detection::from_vertices`] or
+    /// another detector's result), used instead of running the neural gas. Default:
+    /// none (detect).
+    pub detection: Option<Detection>,
+    /// How the surface around the interest points is kept (default: [`Preserve::Freeze`]).
+    pub preserve: Preserve,
     /// Simplifier settings; the target is set per level.
     pub simplify: SimplifyOptions,
     /// Metro samples per direction (default [`DEFAULT_METRO_SAMPLES`]; `None` = Metro's
@@ -93,6 +126,8 @@ impl Default for LodOptions {
             faces: None,
             rings: None,
             detector: NgOptions::default(),
+            detection: None,
+            preserve: Preserve::Freeze,
             simplify: SimplifyOptions::default(),
             metro_samples: Some(DEFAULT_METRO_SAMPLES),
             metro_sampling: MetroSampling::default(),
@@ -212,7 +247,10 @@ pub fn build(
     let ((detection, detect_seconds), (topo, reference)) = rayon::join(
         || {
             let td = Instant::now();
-            let d = NgDetector::new(opts.detector.clone()).detect(mesh);
+            let d = match &opts.detection {
+                Some(d) => check_given(mesh, d).map(|()| d.clone()),
+                None => NgDetector::new(opts.detector.clone()).detect(mesh),
+            };
             (d, td.elapsed().as_secs_f64())
         },
         || {
@@ -262,6 +300,11 @@ pub fn build(
     };
     let predict_seconds = tp.elapsed().as_secs_f64();
     let mut specs = levels::specs(&faces, opts.rings.as_deref(), input_faces)?;
+    if opts.preserve != Preserve::Freeze {
+        for s in &mut specs {
+            s.ring = 0;
+        }
+    }
     let requested: Vec<usize> = specs.iter().map(|s| s.ring).collect();
     let mut cap = usize::MAX;
     for s in &mut specs {
@@ -288,7 +331,19 @@ pub fn build(
         .iter()
         .map(|&r| r < specs[0].ring as u32)
         .collect();
-    let mut simp = Simplifier::with_topology(mesh, &topo, &frozen0, &opts.simplify)?;
+    let weights = match opts.preserve {
+        Preserve::Weight(w) => {
+            w.check()?;
+            if w.source == WeightSource::Field && !detection.field.is_empty() {
+                importance::weights(&detection.field, w.strength)
+            } else {
+                let field = importance::field(mesh, &detection.points, w.radius)?;
+                importance::weights(&field, w.strength)
+            }
+        }
+        Preserve::None | Preserve::Freeze => Vec::new(),
+    };
+    let mut simp = Simplifier::weighted(mesh, Some(&topo), &frozen0, &weights, &opts.simplify)?;
     let total_collapse = (input_faces - specs.last().unwrap().faces.min(input_faces)).max(1) as f64;
     // Per level: the Metro result and its seconds, filled in by the background task.
     type Measured = Mutex<Option<(Result<MetroReport>, f64)>>;
@@ -393,6 +448,23 @@ pub fn build(
             total: t0.elapsed().as_secs_f64(),
         },
     })
+}
+
+/// Refuses a given detection that does not fit `mesh`.
+fn check_given(mesh: &Mesh, d: &Detection) -> Result<()> {
+    let n = mesh.positions.len();
+    if let Some(&v) = d.vertices.iter().find(|&&v| v as usize >= n) {
+        return Err(Error::input(format!(
+            "interest vertex {v} is out of range: the mesh has {n} vertices"
+        )));
+    }
+    if !d.field.is_empty() && d.field.len() != n {
+        return Err(Error::input(format!(
+            "importance field has {} values for {n} vertices",
+            d.field.len()
+        )));
+    }
+    Ok(())
 }
 
 /// For every face, the smallest ring depth among its vertices (`u32::MAX` when none

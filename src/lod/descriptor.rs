@@ -33,8 +33,8 @@
 //! extra simplifications per prediction.
 
 use super::dense::symmetric_eigenvalues3;
-use super::rng::SplitMix64;
 use crate::geom::{cross, dot, norm, sub};
+use crate::learn::rng::SplitMix64;
 use crate::mesh::{frozen_faces, Topology};
 use crate::{Error, Mesh, Result};
 

@@ -3,19 +3,20 @@
 //!
 //! - [`levels`]: level ranges, snapshot grids, ring sizes;
 //! - [`targets`]: error curves and the rules that turn them into training targets;
+//! - [`importance`]: importance fields around interest points, for weighted simplification;
 //! - [`descriptor`]: the fixed-length mesh descriptor the predictor reads;
-//! - [`mlp`]: the two-layer network, its training and its JSON model format;
-//! - `lbfgs`, `dense`, `rng`: the small numerical pieces those need.
+//! - [`mlp`] (from [`crate::learn`]): the two-layer network, its training and its JSON
+//!   model format;
+//! - `dense`: the small dense solves of the linear estimator.
 
 pub mod builder;
 mod dense;
 pub mod descriptor;
 pub mod export;
-mod lbfgs;
+pub mod importance;
 pub mod levels;
 pub mod manifest;
-pub mod mlp;
+pub use crate::learn::mlp;
 pub mod predictor;
-mod rng;
 pub mod targets;
 pub mod train;

@@ -15,8 +15,8 @@
 use super::dense::cholesky_solve;
 use super::descriptor::{self, DESCRIPTOR_LEN};
 use super::levels::{self, FaceRange};
-use super::mlp::{Model, Standardizer};
 use super::targets::{self, TargetRule};
+use crate::learn::mlp::{Model, Standardizer};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;

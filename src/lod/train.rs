@@ -19,10 +19,10 @@
 use super::builder::{min_face_ring, MAX_FROZEN_SHARE};
 use super::descriptor::{self, Interest};
 use super::levels::{self, FaceRange};
-use super::mlp::{self, TrainOptions};
 use super::predictor::Estimator;
 use super::targets::{self, ErrorCurve, TargetRule};
 use crate::detect::{Detector, NgDetector, NgOptions};
+use crate::learn::mlp::{self, TrainOptions};
 use crate::mesh::{vertex_rings, Topology};
 use crate::metro::{MetroOptions, Reference};
 use crate::simplify::{Simplifier, SimplifyOptions};

@@ -259,6 +259,16 @@ impl WedgeQuadrics {
         }
     }
 
+    /// Multiplies the record of wedge `r` by `w`. Every entry is a sum of per-face
+    /// terms proportional to the face's area, so this weights the wedge's faces `w`
+    /// times, as [`Quadric::scale`] does the geometric quadric.
+    pub fn scale(&mut self, r: u32, w: f64) {
+        let o = r as usize * self.stride;
+        for x in &mut self.data[o..o + self.stride] {
+            *x *= w;
+        }
+    }
+
     /// Adds the record of wedge `from` to wedge `to` (their collapse).
     pub fn merge_into(&mut self, to: u32, from: u32) {
         let (t, f) = (to as usize * self.stride, from as usize * self.stride);

@@ -140,11 +140,45 @@ impl Groups {
     }
 }
 
+/// Refuses a topology built for a mesh of another size.
+fn check_topology(mesh: &Mesh, topo: &Topology) -> Result<()> {
+    if topo.faces.len() != mesh.faces.len() || topo.vertex_count() != mesh.positions.len() {
+        return Err(Error::input(format!(
+            "topology of a mesh with {} vertices and {} faces given for one with {} and {}",
+            topo.vertex_count(),
+            topo.faces.len(),
+            mesh.positions.len(),
+            mesh.faces.len()
+        )));
+    }
+    Ok(())
+}
+
 impl<'m> Simplifier<'m> {
     /// Prepares `mesh` for simplification with the faces flagged in `frozen_faces`
     /// (one flag per face, or empty for none) kept unchanged.
     pub fn new(mesh: &'m Mesh, frozen_faces: &[bool], opts: &SimplifyOptions) -> Result<Self> {
-        Self::setup(mesh, None, frozen_faces, opts)
+        Self::setup(mesh, None, frozen_faces, &[], opts)
+    }
+
+    /// [`Simplifier::new`] with importance weights: the quadric of vertex `v` (and the
+    /// attribute quadrics of its render copies) is multiplied by `weights[v]`, so the
+    /// error of moving or removing it counts that many times (Kho & Garland 2003,
+    /// Lee, Varshney & Jacobs 2005). One weight per vertex of `mesh` (seam copies use
+    /// their weld root's), each finite and positive; an empty slice means all 1.
+    /// Quadrics add along collapses, so a survivor carries the weights of the
+    /// vertices it absorbed. `topo`, when given, must be `Topology::build(mesh)`.
+    pub fn weighted(
+        mesh: &'m Mesh,
+        topo: Option<&Topology>,
+        frozen_faces: &[bool],
+        weights: &[f32],
+        opts: &SimplifyOptions,
+    ) -> Result<Self> {
+        if let Some(t) = topo {
+            check_topology(mesh, t)?;
+        }
+        Self::setup(mesh, topo, frozen_faces, weights, opts)
     }
 
     /// [`Simplifier::new`] reusing the caller's `Topology::build(mesh)` instead of
@@ -156,22 +190,15 @@ impl<'m> Simplifier<'m> {
         frozen_faces: &[bool],
         opts: &SimplifyOptions,
     ) -> Result<Self> {
-        if topo.faces.len() != mesh.faces.len() || topo.vertex_count() != mesh.positions.len() {
-            return Err(Error::input(format!(
-                "topology of a mesh with {} vertices and {} faces given for one with {} and {}",
-                topo.vertex_count(),
-                topo.faces.len(),
-                mesh.positions.len(),
-                mesh.faces.len()
-            )));
-        }
-        Self::setup(mesh, Some(topo), frozen_faces, opts)
+        check_topology(mesh, topo)?;
+        Self::setup(mesh, Some(topo), frozen_faces, &[], opts)
     }
 
     fn setup(
         mesh: &'m Mesh,
         given: Option<&Topology>,
         frozen_faces: &[bool],
+        weights: &[f32],
         opts: &SimplifyOptions,
     ) -> Result<Self> {
         let nf = mesh.faces.len();
@@ -180,6 +207,19 @@ impl<'m> Simplifier<'m> {
                 "frozen face flags: {} entries for {} faces",
                 frozen_faces.len(),
                 nf
+            )));
+        }
+        if !weights.is_empty() && weights.len() != mesh.positions.len() {
+            return Err(Error::input(format!(
+                "importance weights: {} entries for {} vertices",
+                weights.len(),
+                mesh.positions.len()
+            )));
+        }
+        if let Some(v) = weights.iter().position(|&w| !(w > 0.0 && w.is_finite())) {
+            return Err(Error::input(format!(
+                "importance weight of vertex {v} is {}; weights must be finite and positive",
+                weights[v]
             )));
         }
         if !(opts.boundary_weight >= 0.0 && opts.boundary_weight.is_finite()) {
@@ -297,6 +337,19 @@ impl<'m> Simplifier<'m> {
                 if group_differs || corner(f, a) != corner(g, a) || corner(f, b) != corner(g, b) {
                     constrain(&mut quad, a, b, f, opts.seam_weight);
                     constrain(&mut quad, a, b, g, opts.seam_weight);
+                }
+            }
+        }
+        let mut attr = attr;
+        if !weights.is_empty() {
+            for (v, q) in quad.iter_mut().enumerate() {
+                if weld[v] as usize == v {
+                    q.scale(f64::from(weights[v]));
+                }
+            }
+            if let Some(wq) = &mut attr {
+                for (r, &root) in weld.iter().enumerate() {
+                    wq.scale(r as u32, f64::from(weights[root as usize]));
                 }
             }
         }

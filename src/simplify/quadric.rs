@@ -45,6 +45,14 @@ impl Quadric {
         Quadric(r)
     }
 
+    /// Multiplies every coefficient by `w` (the same planes, weighted `w` times).
+    #[inline]
+    pub fn scale(&mut self, w: f64) {
+        for x in &mut self.0 {
+            *x *= w;
+        }
+    }
+
     /// Adds `o` in place.
     #[inline]
     pub fn add_assign(&mut self, o: &Quadric) {

@@ -34,6 +34,8 @@ pub struct Args {
     /// paper's rule by face count).
     #[arg(long, value_delimiter = ',')]
     pub ring: Option<Vec<usize>>,
+    #[command(flatten)]
+    pub preserve: crate::preserve::PreserveArgs,
     /// Face-count model file (default: the embedded model).
     #[arg(long)]
     pub model: Option<PathBuf>,
@@ -97,6 +99,7 @@ pub fn run(args: Args) -> Result<()> {
         },
         metro_samples: (args.metro_samples > 0).then_some(args.metro_samples),
         metro_sampling,
+        preserve: args.preserve.mode()?,
         ..LodOptions::default()
     };
     let bar = if std::io::stderr().is_terminal() {
@@ -131,6 +134,7 @@ pub fn run(args: Args) -> Result<()> {
         "levels": set.levels.len(),
         "faces": args.faces,
         "ring": args.ring,
+        "preserve": opts.preserve,
         "format": args.format.to_ascii_lowercase(),
         "model": args.model.as_ref().map(|p| p.display().to_string()).unwrap_or_else(|| "embedded".into()),
         "detector_seed": args.seed,

@@ -9,8 +9,11 @@ mod info;
 mod ipbench;
 mod lod;
 mod metro;
+mod preserve;
+mod roi;
 mod simplify;
 mod train;
+mod train_detector;
 
 /// Level-of-detail sets that keep what matters.
 #[derive(Parser)]
@@ -32,8 +35,13 @@ enum Command {
     Lod(lod::Args),
     /// Train the LOD face-count predictor on a set of meshes.
     Train(train::Args),
+    /// Train the learned detector's scorer on the interest point benchmark.
+    TrainDetector(train_detector::Args),
     /// Metro error (max, mean, RMS, Hausdorff) of mesh B against the reference mesh A.
     Metro(metro::Args),
+    /// Error of LOD sets where people look (the benchmark's marked regions) against
+    /// plain quadric simplification at the same face counts.
+    Roi(roi::Args),
     /// Simplify a mesh to a face budget by quadric edge collapse, keeping the n-ring
     /// faces around given vertices unchanged.
     Simplify(simplify::Args),
@@ -55,7 +63,9 @@ fn main() -> ExitCode {
         Command::Ipbench(a) => ipbench::run(a),
         Command::Train(a) => train::run(a),
         Command::Lod(a) => lod::run(a),
+        Command::TrainDetector(a) => train_detector::run(a),
         Command::Metro(a) => metro::run(a),
+        Command::Roi(a) => roi::run(a),
         Command::Simplify(a) => simplify::run(a),
     };
     match result {

@@ -1,0 +1,215 @@
+//! `densify roi DIR [--preserve MODE ...] [--oracle] [--json]`: the error of LOD sets
+//! where people look (the benchmark's human-marked regions) against plain quadric
+//! simplification at the same face counts.
+
+use crate::preserve::PreserveArgs;
+use densify::detect::learned::{LearnedDetector, LearnedOptions, Scorer};
+use densify::detect::{Detection, Detector, NgOptions};
+use densify::ipbench::roi::{self, RoiOptions};
+use densify::ipbench::Dataset;
+use densify::lod::builder::LodOptions;
+use densify::lod::predictor::{ModelFile, Predictor};
+use densify::Result;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Benchmark folder with models/*.off and ground_truth/{A,B}/*.txt.
+    dir: PathBuf,
+    /// Ground-truth set.
+    #[arg(long, default_value = "B", value_parser = ["A", "B"])]
+    dataset: String,
+    /// σ level 0..=9 of the ground truth.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(0..=9))]
+    sigma_index: u32,
+    /// Least number of subjects behind a ground-truth point.
+    #[arg(long, default_value_t = 8)]
+    min_subjects: u32,
+    /// ROI radius around each ground-truth point, as a fraction of the diagonal.
+    #[arg(long, default_value_t = 0.03)]
+    radius: f64,
+    /// Area-uniform samples of each original.
+    #[arg(long, default_value_t = RoiOptions::default().samples)]
+    samples: u64,
+    /// Only these models, comma separated.
+    #[arg(long, value_delimiter = ',')]
+    models: Vec<String>,
+    /// Use the ground-truth points as the interest points (a perfect detector).
+    #[arg(long)]
+    oracle: bool,
+    /// Detector of the set under test: `ng` (the LOD builder's own) or `learned`.
+    #[arg(long, default_value = "ng")]
+    detector: String,
+    /// Scorer of the learned detector: a file, or a folder of `<model>.json` files
+    /// (one per model, e.g. trained without it: `train-detector --leave-one-out`).
+    /// Default: the embedded scorer.
+    #[arg(long)]
+    scorer: Option<PathBuf>,
+    /// Learned detector: least score of a point.
+    #[arg(long, default_value_t = LearnedOptions::default().threshold)]
+    threshold: f64,
+    /// Learned detector: least spacing of points (fraction of the diagonal).
+    #[arg(long, default_value_t = LearnedOptions::default().spacing)]
+    spacing: f64,
+    /// Learned detector: most points.
+    #[arg(long, default_value_t = LearnedOptions::default().max_points)]
+    max_points: usize,
+    #[command(flatten)]
+    preserve: PreserveArgs,
+    /// Number of levels when face counts are predicted.
+    #[arg(long, default_value_t = 4)]
+    levels: usize,
+    /// Face counts, finest first (default: predicted per model).
+    #[arg(long, value_delimiter = ',')]
+    faces: Option<Vec<usize>>,
+    /// Ring sizes for `--preserve freeze` (default: the paper's rule).
+    #[arg(long, value_delimiter = ',')]
+    ring: Option<Vec<usize>>,
+    /// Seed of the neural gas detector.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Face-count model file (default: the embedded model).
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Print the full report as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let options = RoiOptions {
+        dataset: if args.dataset == "A" {
+            Dataset::A
+        } else {
+            Dataset::B
+        },
+        sigma_index: args.sigma_index,
+        min_subjects: args.min_subjects,
+        radius: args.radius,
+        samples: args.samples,
+        oracle: args.oracle,
+        models: args.models.clone(),
+    };
+    let lod = LodOptions {
+        levels: args.levels,
+        faces: args.faces.clone(),
+        rings: args.ring.clone(),
+        detector: NgOptions {
+            seed: args.seed,
+            ..NgOptions::default()
+        },
+        preserve: args.preserve.mode()?,
+        ..LodOptions::default()
+    };
+    let predictor = match &args.model {
+        Some(p) => Predictor::Model(Box::new(ModelFile::read(p)?)),
+        None => Predictor::embedded()?,
+    };
+    let quiet = args.json;
+    let learned = LearnedOptions {
+        threshold: args.threshold,
+        spacing: args.spacing,
+        max_points: args.max_points,
+    };
+    let scorer = args.scorer.clone();
+    let detect = move |name: &str, mesh: &densify::Mesh| -> Result<Detection> {
+        let scorer = match &scorer {
+            None => Scorer::embedded()?,
+            Some(p) if p.is_dir() => Scorer::read(&p.join(format!("{name}.json")))?,
+            Some(p) => Scorer::read(p)?,
+        };
+        LearnedDetector {
+            options: learned,
+            scorer,
+        }
+        .detect(mesh)
+    };
+    let detect: Option<&roi::DetectFn> = match args.detector.as_str() {
+        "ng" => None,
+        "learned" => Some(&detect),
+        other => {
+            return Err(densify::Error::input(format!(
+                "unknown detector {other:?} for roi (expected ng or learned)"
+            )))
+        }
+    };
+    let report = roi::run(
+        &args.dir,
+        &options,
+        &lod,
+        &predictor,
+        &densify::mesh::io::read,
+        detect,
+        &mut |name, i, n| {
+            if !quiet {
+                eprint!("\r[{}/{n}] {name:<24}", i + 1);
+            }
+        },
+    )?;
+    if !quiet {
+        eprintln!("\r{:<40}", "");
+    }
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).expect("JSON of plain values")
+        );
+        return Ok(());
+    }
+    println!(
+        "{:<14} {:>6} {:>4} {:>5} {:>6} | {:>6} {:>7} {:>9} {:>9} {:>7} {:>7}",
+        "model",
+        "faces",
+        "GT",
+        "pts",
+        "ROI %",
+        "level",
+        "faces",
+        "ROI err",
+        "plain",
+        "ROI ÷",
+        "glob ÷"
+    );
+    for m in &report.models {
+        for l in &m.levels {
+            let head = if l.level == 0 {
+                format!(
+                    "{:<14} {:>6} {:>4} {:>5} {:>6.1}",
+                    m.model,
+                    m.faces,
+                    m.ground_truth,
+                    m.interest_points,
+                    100.0 * m.roi_share
+                )
+            } else {
+                format!("{:<14} {:>6} {:>4} {:>5} {:>6}", "", "", "", "", "")
+            };
+            println!(
+                "{head} | LOD{:<3} {:>7} {:>8.4}% {:>8.4}% {:>7.3} {:>7.3}",
+                l.level,
+                l.faces,
+                100.0 * l.lod.roi,
+                100.0 * l.plain.roi,
+                l.roi_ratio,
+                l.global_ratio
+            );
+        }
+    }
+    let s = &report.summary;
+    println!(
+        "{} models, {} levels, preserve {}: ROI error ÷ plain {:.3} (geometric mean), global ÷ plain {:.3}, worst ROI ÷ plain {:.3}{}, {} levels worse than plain where people look; ROI {:.1} % of the area",
+        s.models,
+        s.levels,
+        report.preserve.name(),
+        s.roi_ratio,
+        s.global_ratio,
+        s.worst_roi_ratio,
+        s.worst
+            .as_ref()
+            .map(|(m, l)| format!(" ({m} LOD{l})"))
+            .unwrap_or_default(),
+        s.levels_worse,
+        100.0 * s.roi_share
+    );
+    Ok(())
+}

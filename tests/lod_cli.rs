@@ -139,7 +139,9 @@ fn lod_writes_levels_and_manifest() {
         "--format",
         "fbx",
     ]);
-    assert_eq!(o.status.code(), Some(1));
+    // A bad flag value is a usage error, as for every flag with a fixed set of values.
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("fbx"));
     let o = densify(&[
         "lod",
         mesh.to_str().unwrap(),

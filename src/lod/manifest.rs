@@ -20,6 +20,9 @@ use std::path::Path;
 /// Value of [`Manifest::format`].
 pub const MANIFEST_FORMAT: &str = "densify-lod-manifest";
 
+/// The version manifests record in [`Tool::version`]: the crate's.
+pub const TOOL_VERSION: &str = env!("CARGO_PKG_VERSION");
+
 /// Output container of an LOD set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -271,7 +274,7 @@ pub fn write_set_with(
         version: 1,
         tool: Tool {
             name: "densify".into(),
-            version: env!("CARGO_PKG_VERSION").into(),
+            version: TOOL_VERSION.into(),
         },
         input,
         settings,

@@ -5,6 +5,8 @@
 //! - [`targets`]: error curves and the rules that turn them into training targets;
 //! - [`descriptor`]: the fixed-length mesh descriptor the predictor reads;
 //! - [`mlp`]: the two-layer network, its training and its JSON model format;
+//! - [`settings`]: the settings of a build (the `densify lod` flags, the daemon's
+//!   `[lod]` table, the manifest's record) and building a set into a folder;
 //! - `lbfgs`, `dense`, `rng`: the small numerical pieces those need.
 
 pub mod builder;
@@ -17,5 +19,6 @@ pub mod manifest;
 pub mod mlp;
 pub mod predictor;
 mod rng;
+pub mod settings;
 pub mod targets;
 pub mod train;

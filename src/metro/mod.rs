@@ -63,7 +63,7 @@ use stats::Accumulator;
 
 /// Where Metro's samples go: the choice of [`Sampling`] and [`FaceSampling`] the LOD
 /// builder and the error-bounded simplification offer.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum MetroSampling {
     /// Area-uniform stratified face samples only (vcglib's stratified Monte Carlo,

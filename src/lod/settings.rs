@@ -1,0 +1,405 @@
+//! The settings of an LOD build, in one place for every front end: the `densify lod`
+//! flags, the `[lod]` table of the daemon's config file and the `settings` record of
+//! the manifest are all this struct.
+//!
+//! A new setting is one field here: its doc comment is the flag's help, its
+//! `#[arg]` makes the flag, `#[serde(default)]` on the struct takes the default from
+//! [`Default`] (a test checks that the flag defaults agree with it), and
+//! [`LodSettings::options`] / [`LodSettings::manifest_settings`] say what it does and
+//! how the manifest records it.
+//!
+//! [`build_folder`] builds a mesh's set and writes it into a folder: every file through
+//! a temporary file in that folder and a rename, the manifest last, so a manifest
+//! present means all files it names are complete.
+
+use super::builder::{self, LodOptions, LodSet, MetroSampling, Stage};
+use super::manifest::{self, content_hash, Input, Manifest, OutputFormat};
+use super::predictor::{ModelFile, Predictor};
+use crate::detect::NgOptions;
+use crate::mesh::io::write_atomic;
+use crate::{Error, Mesh, Result};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Detectors the LOD builder can run.
+pub const LOD_DETECTORS: &[&str] = &["ng"];
+
+/// Every setting of `densify lod` that changes what it writes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, clap::Args)]
+#[serde(deny_unknown_fields, default)]
+pub struct LodSettings {
+    /// Output format: glb, gltf or obj.
+    #[arg(long, default_value = "glb", value_parser = parse_format)]
+    pub format: OutputFormat,
+    /// Number of levels when face counts are predicted.
+    #[arg(long, default_value_t = 4)]
+    pub levels: usize,
+    /// Face counts, finest first, comma separated (default: predicted).
+    #[arg(long, value_delimiter = ',')]
+    pub faces: Option<Vec<usize>>,
+    /// Ring size for all levels, or one per level, comma separated (default: the
+    /// paper's rule by face count).
+    #[arg(long, value_delimiter = ',')]
+    pub ring: Option<Vec<usize>>,
+    /// Face-count model file (default: the embedded model).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Interest-point detector.
+    #[arg(long, default_value = "ng")]
+    pub detector: String,
+    /// Seed of the neural gas detector.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Neural gas nodes.
+    #[arg(long, default_value_t = NgOptions::default().nodes)]
+    pub nodes: usize,
+    /// Metro samples per direction per level (0 = Metro's own 10 × the larger face
+    /// count).
+    #[arg(long, default_value_t = builder::DEFAULT_METRO_SAMPLES)]
+    pub metro_samples: u64,
+    /// Where Metro's samples go: `uniform` (area-uniform stratified face samples: mean
+    /// and RMS within about 1 % of a dense run) or `metro` (Metro's own mix of every
+    /// vertex, edge points and face lattices).
+    #[arg(long, default_value = "uniform", value_parser = parse_sampling)]
+    pub metro_sampling: MetroSampling,
+}
+
+impl Default for LodSettings {
+    fn default() -> Self {
+        LodSettings {
+            format: OutputFormat::Glb,
+            levels: 4,
+            faces: None,
+            ring: None,
+            model: None,
+            detector: "ng".into(),
+            seed: 0,
+            nodes: NgOptions::default().nodes,
+            metro_samples: builder::DEFAULT_METRO_SAMPLES,
+            metro_sampling: MetroSampling::Uniform,
+        }
+    }
+}
+
+fn parse_format(s: &str) -> Result<OutputFormat> {
+    OutputFormat::parse(s)
+}
+
+fn parse_sampling(s: &str) -> Result<MetroSampling> {
+    MetroSampling::parse(s)
+}
+
+impl LodSettings {
+    /// Checks the values a type cannot: a known detector, at least one level, face
+    /// counts and rings that are not empty.
+    pub fn validate(&self) -> Result<()> {
+        if !LOD_DETECTORS.contains(&self.detector.as_str()) {
+            return Err(Error::input(format!(
+                "unknown LOD detector {:?} (known: {})",
+                self.detector,
+                LOD_DETECTORS.join(", ")
+            )));
+        }
+        if self.levels == 0 {
+            return Err(Error::input("levels: at least one level is needed"));
+        }
+        if self.faces.as_ref().is_some_and(Vec::is_empty) {
+            return Err(Error::input(
+                "faces: an empty list (leave it out to predict)",
+            ));
+        }
+        if self.ring.as_ref().is_some_and(Vec::is_empty) {
+            return Err(Error::input(
+                "ring: an empty list (leave it out for the rule)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The builder's options.
+    pub fn options(&self) -> Result<LodOptions> {
+        self.validate()?;
+        Ok(LodOptions {
+            levels: self.levels,
+            faces: self.faces.clone(),
+            rings: self.ring.clone(),
+            detector: NgOptions {
+                seed: self.seed,
+                nodes: self.nodes,
+                ..NgOptions::default()
+            },
+            metro_samples: (self.metro_samples > 0).then_some(self.metro_samples),
+            metro_sampling: self.metro_sampling,
+            ..LodOptions::default()
+        })
+    }
+
+    /// The face-count predictor: the model file, or the embedded model.
+    pub fn predictor(&self) -> Result<Predictor> {
+        match &self.model {
+            Some(p) => Ok(Predictor::Model(Box::new(ModelFile::read(p)?))),
+            None => Predictor::embedded(),
+        }
+    }
+
+    /// What the manifest records as `settings`: every setting, plus the fixed
+    /// constants of the build. Two builds of the same input with equal records (and the
+    /// same tool version) write the same levels.
+    pub fn manifest_settings(&self) -> serde_json::Value {
+        let opts = LodOptions::default();
+        serde_json::json!({
+            "levels": self.levels,
+            "faces": self.faces,
+            "ring": self.ring,
+            "format": self.format,
+            "model": self.model.as_ref().map(|p| p.display().to_string()).unwrap_or_else(|| "embedded".into()),
+            "detector": self.detector,
+            "detector_seed": self.seed,
+            "nodes": self.nodes,
+            "metro_samples": self.metro_samples,
+            "metro_sampling": self.metro_sampling,
+            "pixel_error": opts.pixel_error,
+            "screen_height": opts.screen_height,
+            "max_frozen_share": builder::MAX_FROZEN_SHARE,
+            "simplify": format!("{:?}", opts.simplify),
+        })
+    }
+}
+
+/// A mesh to build from, with what the manifest records about it.
+#[derive(Debug, Clone)]
+pub struct SourceMesh {
+    /// The mesh.
+    pub mesh: Mesh,
+    /// The input's name in the manifest (the path as given, or `sample:bunny`).
+    pub name: String,
+    /// "sha256:" + hex digest of the file's bytes.
+    pub content_hash: String,
+    /// Base name of the output files: the file stem.
+    pub stem: String,
+    /// For an OBJ file: its folder and its `mtllib` names, whose libraries (and
+    /// textures) are copied beside the levels.
+    material_libraries: Option<(PathBuf, Vec<String>)>,
+}
+
+impl SourceMesh {
+    /// Reads and parses a mesh file.
+    pub fn read(path: &Path) -> Result<SourceMesh> {
+        let bytes = std::fs::read(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        SourceMesh::from_bytes(&bytes, path)
+    }
+
+    /// Parses the bytes of the file at `path` (its format from the bytes and the
+    /// extension; its name, stem and material libraries from the path).
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<SourceMesh> {
+        let mesh = crate::mesh::io::read_bytes(bytes, path)?;
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "mesh".into());
+        let is_obj = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+        let material_libraries = is_obj.then(|| {
+            let text = String::from_utf8_lossy(bytes);
+            let names = text
+                .lines()
+                .filter_map(|l| l.trim().strip_prefix("mtllib "))
+                .map(|l| l.trim().to_string())
+                .collect();
+            (path.parent().unwrap_or(Path::new(".")).to_path_buf(), names)
+        });
+        Ok(SourceMesh {
+            mesh,
+            name: path.display().to_string(),
+            content_hash: content_hash(bytes),
+            stem,
+            material_libraries,
+        })
+    }
+
+    /// The embedded sample mesh, the Stanford Bunny.
+    pub fn sample() -> SourceMesh {
+        SourceMesh {
+            mesh: crate::sample::bunny(),
+            name: "sample:bunny".into(),
+            content_hash: content_hash(crate::sample::BUNNY_PLY),
+            stem: "bunny".into(),
+            material_libraries: None,
+        }
+    }
+}
+
+/// What [`build_folder`] built and wrote.
+#[derive(Debug, Clone)]
+pub struct Written {
+    /// The manifest, as written.
+    pub manifest: Manifest,
+    /// The set.
+    pub set: LodSet,
+}
+
+/// Builds the LOD set of `source` with `settings` and writes it into `dir` (created if
+/// missing) as `densify lod` does: the levels, for OBJ the material libraries and
+/// textures, and `NAME.lod.json` last. `name` defaults to the source's stem.
+/// `progress` may cancel (returning false) until the files are written; nothing is
+/// written then.
+pub fn build_folder(
+    source: &SourceMesh,
+    settings: &LodSettings,
+    dir: &Path,
+    name: Option<&str>,
+    progress: &mut dyn FnMut(Stage) -> bool,
+) -> Result<Written> {
+    let opts = settings.options()?;
+    let predictor = settings.predictor()?;
+    let set = builder::build(&source.mesh, &opts, &predictor, progress)?;
+    let name = name.unwrap_or(&source.stem);
+    let input = Input {
+        name: source.name.clone(),
+        faces: source.mesh.face_count(),
+        vertices: source.mesh.vertex_count(),
+        content_hash: source.content_hash.clone(),
+    };
+    let (preamble, copied) = match (&source.material_libraries, settings.format) {
+        (Some((base, names)), OutputFormat::Obj) => copy_material_libraries(base, names, dir)?,
+        _ => (Vec::new(), Vec::new()),
+    };
+    let manifest = manifest::write_set_with(
+        &set,
+        dir,
+        name,
+        settings.format,
+        input,
+        settings.manifest_settings(),
+        manifest::Extras {
+            obj_preamble: &preamble,
+            files: &copied,
+        },
+    )?;
+    Ok(Written { manifest, set })
+}
+
+/// Copies the material libraries `names` (relative to `base`) and the texture files
+/// they name, when present, into `out`, and returns the `mtllib` lines for the level
+/// files and the files copied.
+fn copy_material_libraries(
+    base: &Path,
+    names: &[String],
+    out: &Path,
+) -> Result<(Vec<String>, Vec<String>)> {
+    let mut copied = Vec::new();
+    std::fs::create_dir_all(out).map_err(|source| Error::Io {
+        path: out.to_path_buf(),
+        source,
+    })?;
+    let mut lines = Vec::new();
+    for rel in names {
+        let src = base.join(rel);
+        let Ok(mtl) = std::fs::read(&src) else {
+            log::warn!(
+                "material library {} not found; levels name their materials only",
+                src.display()
+            );
+            continue;
+        };
+        let file = Path::new(rel)
+            .file_name()
+            .map(|f| f.to_owned())
+            .unwrap_or_default();
+        // Textures are referenced relative to the library: copy the ones that exist.
+        let mtl_dir = src.parent().unwrap_or(Path::new("."));
+        for t in String::from_utf8_lossy(&mtl).lines() {
+            let t = t.trim();
+            let key = t.split_whitespace().next().unwrap_or("");
+            if key.starts_with("map_") || key == "bump" || key == "disp" || key == "decal" {
+                if let Some(tex) = t.split_whitespace().last() {
+                    let from = mtl_dir.join(tex);
+                    let to = out.join(tex);
+                    if from.is_file() && from.canonicalize().ok() != to.canonicalize().ok() {
+                        if let Some(parent) = to.parent() {
+                            std::fs::create_dir_all(parent).map_err(|source| Error::Io {
+                                path: parent.to_path_buf(),
+                                source,
+                            })?;
+                        }
+                        let bytes = std::fs::read(&from).map_err(|source| Error::Io {
+                            path: from.clone(),
+                            source,
+                        })?;
+                        write_atomic(&to, &bytes)?;
+                        copied.push(tex.to_string());
+                    }
+                }
+            }
+        }
+        let dest = out.join(&file);
+        if src.canonicalize().ok() != dest.canonicalize().ok() {
+            write_atomic(&dest, &mtl)?;
+            copied.push(file.to_string_lossy().into_owned());
+        }
+        lines.push(format!("mtllib {}", file.to_string_lossy()));
+    }
+    Ok((lines, copied))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        settings: LodSettings,
+    }
+
+    #[test]
+    fn flag_defaults_are_the_default() {
+        let cli = Cli::try_parse_from(["lod"]).unwrap();
+        assert_eq!(cli.settings, LodSettings::default());
+    }
+
+    #[test]
+    fn config_defaults_are_the_default() {
+        let s: LodSettings = serde_json::from_str("{}").unwrap();
+        assert_eq!(s, LodSettings::default());
+    }
+
+    #[test]
+    fn unknown_keys_and_values_are_named() {
+        let e = serde_json::from_str::<LodSettings>(r#"{"levls": 3}"#).unwrap_err();
+        assert!(e.to_string().contains("levls"), "{e}");
+        let e = serde_json::from_str::<LodSettings>(r#"{"format": "fbx"}"#).unwrap_err();
+        assert!(e.to_string().contains("fbx"), "{e}");
+        let s: LodSettings = serde_json::from_str(r#"{"detector": "nope"}"#).unwrap();
+        let e = s.validate().unwrap_err().to_string();
+        assert!(e.contains("nope") && e.contains("ng"), "{e}");
+    }
+
+    #[test]
+    fn flags_and_config_agree() {
+        let cli = Cli::try_parse_from([
+            "lod",
+            "--format",
+            "OBJ",
+            "--faces",
+            "100,50",
+            "--metro-sampling",
+            "metro",
+            "--seed",
+            "3",
+        ])
+        .unwrap();
+        let s: LodSettings = serde_json::from_str(
+            r#"{"format": "obj", "faces": [100, 50], "metro_sampling": "metro", "seed": 3}"#,
+        )
+        .unwrap();
+        assert_eq!(cli.settings, s);
+        assert_eq!(s.manifest_settings()["format"], "obj");
+        assert_eq!(s.manifest_settings()["metro_sampling"], "metro");
+    }
+}

@@ -283,3 +283,25 @@ fn polling_mode_sees_changes_without_native_events() {
     assert_eq!(d.builds("x/a.obj"), 2, "{}", d.log());
     assert_eq!(d.stop(), Some(0));
 }
+
+#[test]
+fn sigterm_during_a_build_abandons_it_and_exits_0() {
+    let t = Tree::new("[daemon]\ndebounce_ms = 50\nworkers = 1\n[lod]\nmetro_samples = 3000000\n");
+    t.write("big.obj", &sphere(5, 2));
+    let d = t.start(&[]);
+    wait_until("building", || {
+        t.state("big.obj").as_deref() == Some("building")
+    });
+    assert_eq!(d.stop(), Some(0));
+    assert!(t.manifest("big.obj").is_none());
+    let left: Vec<String> = std::fs::read_dir(t.out("big"))
+        .map(|r| {
+            r.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    assert!(left.is_empty(), "{left:?}");
+    let s = t.status();
+    assert_eq!(s["sources"][0]["state"], "queued");
+    assert_eq!(s["sources"][0]["reason"], "abandoned at shutdown");
+}

@@ -74,7 +74,7 @@ pub struct Options {
     pub shard: Option<Shard>,
 }
 
-/// What a `--once` run did.
+/// What a `--once` run did (a watching daemon keeps no record: it would grow).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Report {
     /// Sources built.
@@ -677,8 +677,8 @@ impl Daemon {
                 log::info!("{path}: built in {s:.2} s");
                 if self.opts.once {
                     println!("built {path} ({s:.2} s)");
+                    self.report.built.push(path);
                 }
-                self.report.built.push(path);
                 if !requeued {
                     self.set_state(&key, State::UpToDate, None);
                 }
@@ -693,8 +693,8 @@ impl Daemon {
                 log::info!("{path}: outputs removed");
                 if self.opts.once {
                     println!("removed {path}");
+                    self.report.removed.push(path);
                 }
-                self.report.removed.push(path);
                 if !requeued {
                     self.states.remove(&key);
                     self.dirty = true;
@@ -705,13 +705,13 @@ impl Daemon {
             }
             Err(e) => {
                 log::error!("{e}");
-                if self.opts.once {
-                    println!("failed {e}");
-                }
                 if !requeued {
                     self.set_state(&key, State::Failed, Some(e.reason.clone()));
                 }
-                self.report.failed.push(e);
+                if self.opts.once {
+                    println!("failed {e}");
+                    self.report.failed.push(e);
+                }
             }
         }
         if requeued {

@@ -324,3 +324,16 @@ fn two_sources_with_one_stem_do_not_overwrite_each_other() {
         "assets/chair.obj"
     );
 }
+
+#[test]
+fn on_delete_keep_leaves_the_outputs_of_deleted_sources() {
+    let t = Tree::new("[daemon]\nworkers = 1\n[lod]\nmetro_samples = 2000\n");
+    t.config("[[root]]\ninput = \"assets\"\non_delete = \"keep\"\n[daemon]\nworkers = 1\n[lod]\nmetro_samples = 2000\n");
+    t.write("a.obj", &sphere(1, 1));
+    assert!(t.run(&["--once"]).status.success());
+    std::fs::remove_file(t.asset("a.obj")).unwrap();
+    let o = t.run(&["--once"]);
+    assert!(o.status.success());
+    assert!(!stdout(&o).contains("removed assets/"), "{}", stdout(&o));
+    assert!(t.out("a/a.glb").is_file() && t.out("a/a.lod.json").is_file());
+}

@@ -30,6 +30,10 @@ fn create_modify_rename_in_move_rename_out_delete() {
     std::fs::create_dir_all(t.asset("sub")).unwrap();
     std::fs::rename(t.path().join("outside/b.obj"), t.asset("sub/b.obj")).unwrap();
     wait_until("b built", || t.built_from("sub/b.obj", &b));
+    // A rename while its job still runs is rebuilt rather than moved: let it finish.
+    wait_until("b up to date", || {
+        t.state("sub/b.obj").as_deref() == Some("up_to_date")
+    });
 
     // A folder moved inside the root: its outputs move along, nothing is rebuilt, and
     // the manifest names the new place.
@@ -40,6 +44,9 @@ fn create_modify_rename_in_move_rename_out_delete() {
     });
     assert!(!t.out("sub").exists());
     assert!(t.built_from("moved/b.obj", &b));
+    wait_until("moved b up to date", || {
+        t.state("moved/b.obj").as_deref() == Some("up_to_date")
+    });
 
     // A file renamed inside the root (same stem, other folder): moved as well.
     std::fs::create_dir_all(t.asset("other")).unwrap();
@@ -71,8 +78,10 @@ fn create_modify_rename_in_move_rename_out_delete() {
 
 #[test]
 fn an_editor_save_and_a_burst_of_writes_each_give_one_build() {
+    // A long quiet time, so that a loaded machine pausing the writer mid-burst does
+    // not split the burst.
     let t = Tree::new(
-        "[daemon]\ndebounce_ms = 300\nsettle_ms = 600\nworkers = 1\n[lod]\nmetro_samples = 2000\n",
+        "[daemon]\ndebounce_ms = 1000\nsettle_ms = 1000\nworkers = 1\n[lod]\nmetro_samples = 2000\n",
     );
     let v1 = sphere(2, 1);
     t.write("a.obj", &v1);

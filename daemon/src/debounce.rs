@@ -13,6 +13,8 @@
 //!   `IN_CLOSE_WRITE`) must also have kept its stat for `settle` since the last
 //!   change; polling never sees a close, so every change it reports counts as
 //!   written and needs `settle` of stability;
+//! - a file renamed away waits at least `settle` (the rename's other half, which
+//!   moves its outputs instead, may be reported late);
 //! - otherwise the key is ready, and the caller decides from the file's existence
 //!   whether to build or to remove outputs.
 
@@ -49,6 +51,9 @@ pub enum Touch {
     Closed,
     /// Appeared, renamed, metadata changed, or disappeared: no writer known.
     Changed,
+    /// Renamed away: waits at least the settle time, because the other half of the
+    /// rename (where it went, if inside the tree) may be reported late.
+    MovedAway,
 }
 
 #[derive(Debug, Clone)]
@@ -96,6 +101,10 @@ impl<K: Clone + Eq + Hash + Ord> Debouncer<K> {
                 if stat.is_none() {
                     e.open = false;
                 }
+            }
+            Touch::MovedAway => {
+                e.open = false;
+                e.due = now + self.quiet.max(self.settle);
             }
         }
     }
@@ -236,6 +245,12 @@ mod tests {
             Ev(0, "a", Written, Some(10)),
             Ev(50, "a", Changed, None),
             Ready(350, &[("a", None)], &["a"]),
+        ]);
+        // Renamed away: held for the settle time, in case its destination comes late.
+        run(&[
+            Ev(0, "a", MovedAway, None),
+            Ready(300, &[("a", None)], &[]),
+            Ready(1000, &[("a", None)], &["a"]),
         ]);
         // Editor save: temp written, renamed over: the target is ready once.
         run(&[

@@ -497,7 +497,8 @@ impl Daemon {
             Change::Written(p) => self.touch(&p, Touch::Written),
             Change::Closed(p) => self.touch(&p, Touch::Closed),
             Change::Appeared(p) => self.touch(&p, Touch::Changed),
-            Change::Gone(p) => self.gone(&p),
+            Change::Gone(p) => self.gone(&p, Touch::Changed),
+            Change::MovedAway(p) => self.gone(&p, Touch::MovedAway),
             Change::Renamed(from, to) => self.renamed(&from, &to),
         }
     }
@@ -532,7 +533,7 @@ impl Daemon {
         }
     }
 
-    fn gone(&mut self, p: &Path) {
+    fn gone(&mut self, p: &Path, touch: Touch) {
         let Some(i) = self.root_of(p) else { return };
         let ctx = Arc::clone(&self.ctx);
         let root = &ctx.config.roots[i];
@@ -547,20 +548,20 @@ impl Daemon {
             .collect();
         let direct = scan::classify_gone(root, p).map(|r| (i, r));
         for k in under.into_iter().chain(direct) {
-            self.event(k, Touch::Changed, None);
+            self.event(k, touch, None);
         }
     }
 
     fn renamed(&mut self, from: &Path, to: &Path) {
         let (Some(a), Some(b)) = (self.root_of(from), self.root_of(to)) else {
-            self.gone(from);
+            self.gone(from, Touch::Changed);
             self.touch(to, Touch::Changed);
             return;
         };
         if a == b && self.try_move(a, from, to) {
             return;
         }
-        self.gone(from);
+        self.gone(from, Touch::Changed);
         self.touch(to, Touch::Changed);
     }
 

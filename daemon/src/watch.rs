@@ -156,8 +156,10 @@ pub enum Change {
     Closed(PathBuf),
     /// Appeared, moved in, or metadata changed: look at it (a folder: scan it).
     Appeared(PathBuf),
-    /// Disappeared or moved out (a folder: everything under it).
+    /// Disappeared (a folder: everything under it).
     Gone(PathBuf),
+    /// Renamed away: moved out, or the first half of a move inside the tree.
+    MovedAway(PathBuf),
     /// Moved inside the watched tree.
     Renamed(PathBuf, PathBuf),
 }
@@ -192,7 +194,7 @@ pub fn changes(ev: &notify::Event) -> Vec<Change> {
         EventKind::Modify(ModifyKind::Name(RenameMode::Both)) if ev.paths.len() == 2 => {
             vec![Change::Renamed(ev.paths[0].clone(), ev.paths[1].clone())]
         }
-        EventKind::Modify(ModifyKind::Name(RenameMode::From)) => each(Change::Gone),
+        EventKind::Modify(ModifyKind::Name(RenameMode::From)) => each(Change::MovedAway),
         EventKind::Modify(ModifyKind::Name(RenameMode::To)) => each(Change::Appeared),
         EventKind::Remove(_) => each(Change::Gone),
         _ => exists_or_gone(),
@@ -235,7 +237,7 @@ mod tests {
             (ev(EventKind::Access(AccessKind::Read)), vec![]),
             (
                 ev(EventKind::Modify(ModifyKind::Name(RenameMode::From))),
-                vec![Change::Gone(p.clone())],
+                vec![Change::MovedAway(p.clone())],
             ),
             (
                 ev(EventKind::Modify(ModifyKind::Name(RenameMode::To))),

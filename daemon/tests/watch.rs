@@ -9,6 +9,7 @@ use std::time::Duration;
 #[test]
 fn create_modify_rename_in_move_rename_out_delete() {
     let t = Tree::new(FAST);
+    std::fs::create_dir_all(t.asset("other")).unwrap();
     let d = t.start(&[]);
 
     // Create.
@@ -48,8 +49,9 @@ fn create_modify_rename_in_move_rename_out_delete() {
         t.state("moved/b.obj").as_deref() == Some("up_to_date")
     });
 
-    // A file renamed inside the root (same stem, other folder): moved as well.
-    std::fs::create_dir_all(t.asset("other")).unwrap();
+    // A file renamed inside the root (same stem, other folder): moved as well. (The
+    // folder exists from the start: inotify cannot report a move into a folder whose
+    // watch is not set up yet, and such a move is rebuilt instead.)
     std::fs::rename(t.asset("moved/b.obj"), t.asset("other/b.obj")).unwrap();
     wait_until("b moved again", || {
         t.manifest("other/b.obj")
@@ -72,7 +74,12 @@ fn create_modify_rename_in_move_rename_out_delete() {
 
     assert_eq!(d.builds("a.obj"), 2, "{}", d.log());
     assert_eq!(d.builds("sub/b.obj"), 1);
-    assert_eq!(d.builds("moved/b.obj") + d.builds("other/b.obj"), 0);
+    assert_eq!(
+        d.builds("moved/b.obj") + d.builds("other/b.obj"),
+        0,
+        "{}",
+        d.log()
+    );
     assert_eq!(d.stop(), Some(0));
 }
 

@@ -7,6 +7,8 @@
 //! - [`descriptor`]: the fixed-length mesh descriptor the predictor reads;
 //! - [`mlp`] (from [`crate::learn`]): the two-layer network, its training and its JSON
 //!   model format;
+//! - [`settings`]: the settings of a build (the `densify lod` flags, the daemon's
+//!   `[lod]` table, the manifest's record) and building a set into a folder;
 //! - `dense`: the small dense solves of the linear estimator.
 
 pub mod builder;
@@ -18,5 +20,6 @@ pub mod levels;
 pub mod manifest;
 pub use crate::learn::mlp;
 pub mod predictor;
+pub mod settings;
 pub mod targets;
 pub mod train;

@@ -9,7 +9,6 @@ mod info;
 mod ipbench;
 mod lod;
 mod metro;
-mod preserve;
 mod roi;
 mod simplify;
 mod train;

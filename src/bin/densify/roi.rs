@@ -2,13 +2,11 @@
 //! where people look (the benchmark's human-marked regions) against plain quadric
 //! simplification at the same face counts.
 
-use crate::preserve::PreserveArgs;
 use densify::detect::learned::{LearnedDetector, LearnedOptions, Scorer};
-use densify::detect::{Detection, Detector, NgOptions};
+use densify::detect::{Detection, Detector};
 use densify::ipbench::roi::{self, RoiOptions};
 use densify::ipbench::Dataset;
-use densify::lod::builder::LodOptions;
-use densify::lod::predictor::{ModelFile, Predictor};
+use densify::lod::settings::LodSettings;
 use densify::Result;
 use std::path::PathBuf;
 
@@ -54,23 +52,9 @@ pub struct Args {
     /// Learned detector: most points.
     #[arg(long, default_value_t = LearnedOptions::default().max_points)]
     max_points: usize,
+    /// The settings of the sets under test (those of `densify lod`).
     #[command(flatten)]
-    preserve: PreserveArgs,
-    /// Number of levels when face counts are predicted.
-    #[arg(long, default_value_t = 4)]
-    levels: usize,
-    /// Face counts, finest first (default: predicted per model).
-    #[arg(long, value_delimiter = ',')]
-    faces: Option<Vec<usize>>,
-    /// Ring sizes for `--preserve freeze` (default: the paper's rule).
-    #[arg(long, value_delimiter = ',')]
-    ring: Option<Vec<usize>>,
-    /// Seed of the neural gas detector.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Face-count model file (default: the embedded model).
-    #[arg(long)]
-    model: Option<PathBuf>,
+    settings: LodSettings,
     /// Print the full report as JSON.
     #[arg(long)]
     json: bool,
@@ -90,21 +74,8 @@ pub fn run(args: Args) -> Result<()> {
         oracle: args.oracle,
         models: args.models.clone(),
     };
-    let lod = LodOptions {
-        levels: args.levels,
-        faces: args.faces.clone(),
-        rings: args.ring.clone(),
-        detector: NgOptions {
-            seed: args.seed,
-            ..NgOptions::default()
-        },
-        preserve: args.preserve.mode()?,
-        ..LodOptions::default()
-    };
-    let predictor = match &args.model {
-        Some(p) => Predictor::Model(Box::new(ModelFile::read(p)?)),
-        None => Predictor::embedded()?,
-    };
+    let lod = args.settings.options()?;
+    let predictor = args.settings.predictor()?;
     let quiet = args.json;
     let learned = LearnedOptions {
         threshold: args.threshold,

@@ -115,7 +115,7 @@ impl LodSettings {
     /// Checks the values a type cannot: a known detector, at least one level, face
     /// counts and rings that are not empty.
     pub fn validate(&self) -> Result<()> {
-        if !LOD_DETECTORS.contains(&self.detector.as_str()) {
+        if !LOD_DETECTORS.contains(&self.detector.as_str()) && self.detector != "learned" {
             return Err(Error::input(format!(
                 "unknown LOD detector {:?} (known: {})",
                 self.detector,
@@ -171,6 +171,11 @@ impl LodSettings {
     /// The builder's options.
     pub fn options(&self) -> Result<LodOptions> {
         self.validate()?;
+        if self.detector == "learned" {
+            return Err(Error::input(
+                "detector: the LOD builder does not run the learned detector yet",
+            ));
+        }
         Ok(LodOptions {
             levels: self.levels,
             faces: self.faces.clone(),

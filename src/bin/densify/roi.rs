@@ -35,9 +35,6 @@ pub struct Args {
     /// Use the ground-truth points as the interest points (a perfect detector).
     #[arg(long)]
     oracle: bool,
-    /// Detector of the set under test: `ng` (the LOD builder's own) or `learned`.
-    #[arg(long, default_value = "ng")]
-    detector: String,
     /// Scorer of the learned detector: a file, or a folder of `<model>.json` files
     /// (one per model, e.g. trained without it: `train-detector --leave-one-out`).
     /// Default: the embedded scorer.
@@ -74,8 +71,15 @@ pub fn run(args: Args) -> Result<()> {
         oracle: args.oracle,
         models: args.models.clone(),
     };
-    let lod = args.settings.options()?;
-    let predictor = args.settings.predictor()?;
+    // The learned detector runs here (with a scorer per model when --scorer is a
+    // folder); the builder gets its detection.
+    let learned_points = args.settings.detector == "learned";
+    let mut settings = args.settings.clone();
+    if learned_points {
+        settings.detector = "ng".into();
+    }
+    let lod = settings.options()?;
+    let predictor = settings.predictor()?;
     let quiet = args.json;
     let learned = LearnedOptions {
         threshold: args.threshold,
@@ -95,15 +99,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         .detect(mesh)
     };
-    let detect: Option<&roi::DetectFn> = match args.detector.as_str() {
-        "ng" => None,
-        "learned" => Some(&detect),
-        other => {
-            return Err(densify::Error::input(format!(
-                "unknown detector {other:?} for roi (expected ng or learned)"
-            )))
-        }
-    };
+    let detect: Option<&roi::DetectFn> = learned_points.then_some(&detect);
     let report = roi::run(
         &args.dir,
         &options,

@@ -14,6 +14,8 @@
 //!   a reference mesh and an approximation.
 //! - [`detect`]: interest-point detectors (neural gas, random baseline) behind one trait.
 //! - [`ipbench`]: the human-marked interest point benchmark (FNE, FPE, WME).
+//! - [`render`]: pictures without a GPU (software rasteriser, overlays, contact
+//!   sheets, heat maps); uses `mesh` and `metro`, and no core module uses it.
 //! - [`sample`]: the embedded sample mesh (the Stanford Bunny).
 //! - [`simplify`]: quadric edge collapse to a face budget with a frozen face set.
 #![deny(unsafe_code)]
@@ -28,6 +30,7 @@ pub mod ipbench;
 pub mod lod;
 pub mod mesh;
 pub mod metro;
+pub mod render;
 pub mod sample;
 pub mod simplify;
 

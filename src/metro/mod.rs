@@ -365,6 +365,13 @@ impl Reference {
             .map_or(f64::INFINITY, |h| h.dist2.sqrt())
     }
 
+    /// Distance of every vertex of `b` to the reference surface (in parallel, each
+    /// query warm-started from the previous vertex's closest triangle): the per-vertex
+    /// error of [`MetroOptions::per_vertex_error`] without a comparison.
+    pub fn vertex_distances(&self, b: &Mesh) -> Vec<f64> {
+        vertex_distances(b, &self.inner.bvh)
+    }
+
     /// Draws this reference's samples for comparisons with `target` samples per
     /// direction (the forward direction of every [`Reference::compare_using`]).
     pub fn forward_samples(

@@ -290,6 +290,163 @@ pub fn write_set_with(
     Ok(manifest)
 }
 
+/// An LOD set read back from the files [`write_set`] wrote.
+#[derive(Debug, Clone)]
+pub struct ReadSet {
+    /// The manifest.
+    pub manifest: Manifest,
+    /// Where it was read from.
+    pub manifest_path: std::path::PathBuf,
+    /// The level meshes, LOD0 first.
+    pub levels: Vec<Mesh>,
+}
+
+/// Reads an LOD set: `path` is its manifest (`NAME.lod.json`) or the folder holding
+/// exactly one manifest. Levels come from the files the manifest names: one OBJ per
+/// level, or the glTF/GLB holding all of them (level 0 is the scene node's mesh, the
+/// others the meshes of the nodes its `MSFT_lod` extension lists, in order).
+pub fn read_set(path: &Path) -> Result<ReadSet> {
+    let io_err = |p: &Path, source| Error::Io {
+        path: p.to_path_buf(),
+        source,
+    };
+    let manifest_path = if path.is_dir() {
+        let mut found: Vec<std::path::PathBuf> = std::fs::read_dir(path)
+            .map_err(|e| io_err(path, e))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.file_name()
+                    .is_some_and(|n| n.to_string_lossy().ends_with(".lod.json"))
+            })
+            .collect();
+        found.sort();
+        match found.len() {
+            1 => found.remove(0),
+            0 => {
+                return Err(Error::input(format!(
+                    "{}: no LOD manifest (NAME.lod.json) in this folder",
+                    path.display()
+                )))
+            }
+            _ => {
+                return Err(Error::input(format!(
+                    "{}: several LOD manifests ({}); name one",
+                    path.display(),
+                    found
+                        .iter()
+                        .map(|p| p.file_name().unwrap_or_default().to_string_lossy())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )))
+            }
+        }
+    } else {
+        path.to_path_buf()
+    };
+    let bytes = std::fs::read(&manifest_path).map_err(|e| io_err(&manifest_path, e))?;
+    let parse_err = |m: String| Error::Parse {
+        path: manifest_path.clone(),
+        line: None,
+        message: m,
+    };
+    let manifest: Manifest =
+        serde_json::from_slice(&bytes).map_err(|e| parse_err(format!("not an LOD manifest: {e}")))?;
+    if manifest.format != MANIFEST_FORMAT {
+        return Err(parse_err(format!(
+            "format is {:?}, expected {MANIFEST_FORMAT:?}",
+            manifest.format
+        )));
+    }
+    if manifest.levels.is_empty() {
+        return Err(parse_err("the manifest lists no levels".into()));
+    }
+    let dir = manifest_path.parent().unwrap_or(Path::new("."));
+    let mut levels = Vec::with_capacity(manifest.levels.len());
+    let mut gltf_cache: Option<(String, Vec<Mesh>, Vec<usize>)> = None;
+    for (i, entry) in manifest.levels.iter().enumerate() {
+        if entry.file.contains(['/', '\\']) || entry.file.is_empty() || entry.file == ".." {
+            return Err(parse_err(format!(
+                "level {i} names the file {:?}, not a file in the manifest's folder",
+                entry.file
+            )));
+        }
+        let file = dir.join(&entry.file);
+        let lower = entry.file.to_ascii_lowercase();
+        if lower.ends_with(".glb") || lower.ends_with(".gltf") {
+            if gltf_cache.as_ref().map_or(true, |(f, _, _)| *f != entry.file) {
+                let meshes = io::read_gltf_meshes(&file)?;
+                let order = lod_mesh_order(&file)?;
+                gltf_cache = Some((entry.file.clone(), meshes, order));
+            }
+            let Some((_, meshes, order)) = &gltf_cache else {
+                unreachable!("filled above")
+            };
+            let m = order
+                .get(i)
+                .and_then(|&k| meshes.get(k))
+                .ok_or_else(|| {
+                    Error::input(format!(
+                        "{}: the manifest lists {} levels, the file holds {}",
+                        file.display(),
+                        manifest.levels.len(),
+                        order.len()
+                    ))
+                })?;
+            levels.push(m.clone());
+        } else {
+            levels.push(io::read(&file)?);
+        }
+    }
+    Ok(ReadSet {
+        manifest,
+        manifest_path,
+        levels,
+    })
+}
+
+/// Mesh indices of the levels of an LOD glTF: the first scene node's mesh, then
+/// those of the nodes in its `MSFT_lod.ids`.
+fn lod_mesh_order(path: &Path) -> Result<Vec<usize>> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let doc: serde_json::Value = if bytes.starts_with(b"glTF") {
+        export::parse_glb(&bytes)?.0
+    } else {
+        serde_json::from_slice(&bytes).map_err(|e| Error::Parse {
+            path: path.to_path_buf(),
+            line: None,
+            message: format!("invalid glTF JSON: {e}"),
+        })?
+    };
+    let bad = |m: &str| Error::Parse {
+        path: path.to_path_buf(),
+        line: None,
+        message: m.to_string(),
+    };
+    let scene = doc["scene"].as_u64().unwrap_or(0) as usize;
+    let root = doc["scenes"][scene]["nodes"][0]
+        .as_u64()
+        .ok_or_else(|| bad("the scene has no node"))? as usize;
+    let mesh_of = |node: usize| -> Result<usize> {
+        doc["nodes"][node]["mesh"]
+            .as_u64()
+            .map(|m| m as usize)
+            .ok_or_else(|| bad(&format!("node {node} has no mesh")))
+    };
+    let mut order = vec![mesh_of(root)?];
+    if let Some(ids) = doc["nodes"][root]["extensions"]["MSFT_lod"]["ids"].as_array() {
+        for id in ids {
+            let id = id
+                .as_u64()
+                .ok_or_else(|| bad("MSFT_lod.ids holds a non-index"))?;
+            order.push(mesh_of(id as usize)?);
+        }
+    }
+    Ok(order)
+}
+
 fn timings_json(t: &Timings) -> serde_json::Value {
     serde_json::to_value(t).unwrap_or_default()
 }

@@ -117,10 +117,13 @@ impl Up {
     }
 
     /// The front direction of a model with this up axis (towards a viewer of the
-    /// front view): +Z for ±Y-up, −Y for +Z-up (Blender's front view looks along
-    /// +Y), +Y for −Z-up, +Z for ±X-up.
+    /// front view): +Z for +Y-up (glTF), −Y for +Z-up (Blender's front view looks
+    /// along +Y); a negative up axis is the positive one turned upside down about
+    /// X, so −Y-up faces −Z and −Z-up faces +Y (as the interest point benchmark's
+    /// models do); ±X-up faces +Z.
     pub fn front(self) -> V3 {
         match (self.axis, self.positive) {
+            (1, false) => [0.0, 0.0, -1.0],
             (2, true) => [0.0, -1.0, 0.0],
             (2, false) => [0.0, 1.0, 0.0],
             _ => [0.0, 0.0, 1.0],
@@ -296,44 +299,56 @@ pub fn referenced_points(mesh: &Mesh) -> Vec<V3> {
         .collect()
 }
 
-/// Guesses the up axis of a mesh: +Z when the model rests on a flat base at its
-/// lowest Z (faces at the bottom facing straight down, as scanned objects and CAD
-/// parts standing on a table do) and has no such base at its lowest Y; +Y otherwise,
-/// the convention of glTF and of most OBJ/PLY/OFF models.
-///
-/// The score of an axis is the area of the faces within 2 % of the extent of the
-/// bottom along it whose normal points down within about 25°, over the total area.
+/// Guesses the up axis of a mesh. +Y (the convention of glTF and of most OBJ, PLY
+/// and OFF models) unless another direction clearly has a flat base: faces at the
+/// very bottom along it (within 1 % of the extent) facing straight down (within
+/// 10°), covering at least 3 % of the surface and at least 3 times what +Y has.
+/// Scanned objects standing on a turntable and Z-up CAD parts have such a base; a
+/// flat top (a car roof, a table) is not enough, and axes along which the model is
+/// flat (a sheet) never count. The model's orientation can always be given instead.
 pub fn detect_up(mesh: &Mesh) -> Up {
-    let score = |axis: usize| -> f64 {
-        let Some((lo, hi)) = mesh.bbox() else {
-            return 0.0;
-        };
-        let extent = (hi[axis] - lo[axis]) as f64;
-        if extent <= 0.0 {
+    let Some((lo, hi)) = mesh.bbox() else {
+        return Up::Y;
+    };
+    let extent: [f64; 3] = std::array::from_fn(|k| (hi[k] - lo[k]) as f64);
+    let largest = extent.iter().copied().fold(0.0, f64::max);
+    let total: f64 = mesh.faces.iter().map(|f| mesh.face_area(f)).sum();
+    if !(total > 0.0 && largest > 0.0) {
+        return Up::Y;
+    }
+    let score = |up: Up| -> f64 {
+        let k = up.axis;
+        if extent[k] < 0.1 * largest {
             return 0.0;
         }
-        let limit = lo[axis] as f64 + 0.02 * extent;
-        let (mut base, mut total) = (0.0, 0.0);
+        let s = if up.positive { 1.0 } else { -1.0 };
+        // Height above the bottom along `up`.
+        let bottom = if up.positive { lo[k] } else { hi[k] } as f64;
+        let band = 0.01 * extent[k];
+        let mut base = 0.0;
         for f in &mesh.faces {
-            let a = mesh.face_area(f);
-            total += a;
-            let n = mesh.face_normal(f);
             let low = f
                 .iter()
-                .all(|&v| (mesh.positions[v as usize][axis] as f64) <= limit);
-            if low && n[axis] < -0.9 {
-                base += a;
+                .all(|&v| s * (mesh.positions[v as usize][k] as f64 - bottom) <= band);
+            if low && s * mesh.face_normal(f)[k] < -0.985 {
+                base += mesh.face_area(f);
             }
         }
-        if total > 0.0 {
-            base / total
-        } else {
-            0.0
-        }
+        base / total
     };
-    let (y, z) = (score(1), score(2));
-    if z > 0.01 && z > 4.0 * y {
-        Up::Z
+    let y = score(Up::Y);
+    let mut best = (Up::Y, y);
+    for axis in 0..3 {
+        for positive in [true, false] {
+            let up = Up { axis, positive };
+            let v = score(up);
+            if v > best.1 {
+                best = (up, v);
+            }
+        }
+    }
+    if best.1 >= 0.03 && best.1 >= 3.0 * y {
+        best.0
     } else {
         Up::Y
     }
@@ -392,5 +407,54 @@ mod tests {
         assert!(top.project([0.0, 0.0, 1.0])[1] > top.project([0.0, 0.0, -1.0])[1]);
         let z = Camera::frame(&pts, View::Front, Up::Z, 64, 64).unwrap();
         assert!((z.forward[1] - 1.0).abs() < 1e-12 && (z.up[2] - 1.0).abs() < 1e-12);
+    }
+
+    /// A pyramid standing on its flat base, `up` pointing from the base to the apex.
+    fn pedestal(up: Up) -> Mesh {
+        // A square pyramid: a flat base and four slanted sides meeting at the apex.
+        let k = up.axis;
+        let s = if up.positive { 1.0f32 } else { -1.0 };
+        let place = |h: f32, a: f32, b: f32| {
+            let mut p = [0f32; 3];
+            p[k] = s * h;
+            p[(k + 1) % 3] = a;
+            p[(k + 2) % 3] = b;
+            p
+        };
+        let pos = vec![
+            place(0.0, -1.0, -1.0),
+            place(0.0, 1.0, -1.0),
+            place(0.0, 1.0, 1.0),
+            place(0.0, -1.0, 1.0),
+            place(1.5, 0.0, 0.0),
+        ];
+        let mut faces = vec![[0, 2, 1], [0, 3, 2], [0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]];
+        // Orient every face outwards (away from the centroid).
+        let c: V3 = std::array::from_fn(|i| pos.iter().map(|p| p[i] as f64).sum::<f64>() / 5.0);
+        let mut m = Mesh::from_triangles(pos, Vec::new());
+        for f in &mut faces {
+            let n = m.face_normal(f);
+            let p = m.positions[f[0] as usize].map(f64::from);
+            if dot(n, sub(p, c)) < 0.0 {
+                f.swap(1, 2);
+            }
+            m.faces.push(*f);
+        }
+        m
+    }
+
+    #[test]
+    fn a_flat_base_gives_the_up_axis_and_y_is_the_default() {
+        for up in [Up::Z, Up::parse("-z").unwrap(), Up::parse("x").unwrap(), Up::Y] {
+            assert_eq!(detect_up(&pedestal(up)), up, "{up:?}");
+        }
+        // No flat base anywhere: +Y.
+        assert_eq!(detect_up(&crate::mesh::shapes::icosphere(2, 1.0)), Up::Y);
+        // A flat sheet in the XY plane is not "standing" on Z.
+        let sheet = Mesh::from_triangles(
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            vec![[0, 2, 1]],
+        );
+        assert_eq!(detect_up(&sheet), Up::Y);
     }
 }

@@ -135,7 +135,10 @@ impl Image {
         }
     }
 
-    /// The image as PNG bytes (8-bit RGBA, sRGB chunk, deterministic).
+    /// The image as PNG bytes (8-bit RGBA, sRGB chunk, deterministic). Images up to
+    /// 256 K pixels (thumbnails, reference images) are compressed harder; larger ones
+    /// with the fast encoder, which is several times quicker at a few percent more
+    /// bytes.
     pub fn to_png(&self) -> Result<Vec<u8>> {
         let mut out = Vec::new();
         {
@@ -143,7 +146,12 @@ impl Image {
             enc.set_color(png::ColorType::Rgba);
             enc.set_depth(png::BitDepth::Eight);
             enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-            enc.set_compression(png::Compression::Balanced);
+            let small = self.width as u64 * self.height as u64 <= 1 << 18;
+            enc.set_compression(if small {
+                png::Compression::High
+            } else {
+                png::Compression::Fast
+            });
             let mut w = enc
                 .write_header()
                 .map_err(|e| Error::input(format!("PNG encoding failed: {e}")))?;

@@ -36,7 +36,7 @@ pub use camera::{detect_up, Camera, Up, View};
 pub use colour::{ColourBar, ColourMap, Stop};
 pub use image::{hex, Image, Rgb};
 pub use overlay::{FaceTint, Hidden, Overlays, PointSet, ScalarField};
-pub use sheet::{contact_sheet, level_caption, Panel, SheetOptions};
+pub use sheet::{contact_sheet, level_caption, lod_preview, Panel, SheetOptions};
 
 use crate::{Error, Mesh, Result};
 
@@ -227,6 +227,7 @@ pub fn frame(meshes: &[&Mesh], opts: &RenderOptions, reserve_right: u32) -> Resu
 /// Errors: a bad size, sample count, view or camera; a mesh without faces, with
 /// indices out of range or non-finite positions; overlays that do not fit the mesh.
 pub fn render(mesh: &Mesh, opts: &RenderOptions, overlays: &Overlays) -> Result<Image> {
+    let t0 = std::time::Instant::now();
     opts.check()?;
     check_mesh(mesh)?;
     overlays.check(mesh.vertex_count(), mesh.face_count())?;
@@ -249,7 +250,9 @@ pub fn render(mesh: &Mesh, opts: &RenderOptions, overlays: &Overlays) -> Result<
             "vertex {i} has a non-finite position {p:?}"
         )));
     }
+    let t1 = std::time::Instant::now();
     let vis = raster::rasterise(mesh, &camera, opts.samples);
+    let t2 = std::time::Instant::now();
     if vis.skipped > 0 {
         log::warn!(
             "render: {} faces behind the camera or far outside the picture were not drawn",
@@ -261,6 +264,7 @@ pub fn render(mesh: &Mesh, opts: &RenderOptions, overlays: &Overlays) -> Result<
         Shading::Flat => None,
     };
     let lighting = shade::Lighting::default();
+    let t3 = std::time::Instant::now();
     let short = opts.width.min(opts.height) as f32;
     let scene = resolve::Scene {
         mesh,
@@ -279,6 +283,7 @@ pub fn render(mesh: &Mesh, opts: &RenderOptions, overlays: &Overlays) -> Result<
         lighting: &lighting,
     };
     let pixels = resolve::resolve(&scene);
+    let t4 = std::time::Instant::now();
     let mut img = Image {
         width: opts.width,
         height: opts.height,
@@ -289,6 +294,18 @@ pub fn render(mesh: &Mesh, opts: &RenderOptions, overlays: &Overlays) -> Result<
         let x0 = opts.width.saturating_sub(bar_width) as f32;
         bar.draw(&mut img, x0, bar_width as f32, ink_for(opts.background));
     }
+    log::debug!(
+        "render: {}x{} x{}² of {} faces: framing {:.3?}, rasterising {:.3?}, normals {:.3?}, resolving {:.3?}, overlays {:.3?}",
+        opts.width,
+        opts.height,
+        opts.samples,
+        mesh.face_count(),
+        t1 - t0,
+        t2 - t1,
+        t3 - t2,
+        t4 - t3,
+        t4.elapsed()
+    );
     Ok(img)
 }
 

@@ -221,6 +221,7 @@ pub fn rasterise(mesh: &Mesh, camera: &Camera, ss: u32) -> Visibility {
 }
 
 /// Scan-converts one triangle into the band of sample rows `y0..=y1`.
+#[inline(never)]
 fn scan(s: &Setup, y0: i64, y1: i64, width: usize, depth: &mut [f32], ids: &mut [u32]) {
     let [a, b, c] = s.v;
     // Edge i is opposite vertex i: e0 = (b, c), e1 = (c, a), e2 = (a, b). With y
@@ -257,21 +258,37 @@ fn scan(s: &Setup, y0: i64, y1: i64, width: usize, depth: &mut [f32], ids: &mut 
     for sy in ya..=yb {
         let py = sy * SUB + SUB / 2;
         let px = xa * SUB + SUB / 2;
-        let mut e = [edge_at(0, px, py), edge_at(1, px, py), edge_at(2, px, py)];
-        let row = (sy - y0) as usize * width;
-        for sx in xa..=xb {
-            if e[0] + bias[0] >= 0 && e[1] + bias[1] >= 0 && e[2] + bias[2] >= 0 {
-                let z = s.iw[0] + e[1] as f32 * k1 + e[2] as f32 * k2;
-                let i = row + sx as usize;
-                let (d, id) = (depth[i], ids[i]);
-                if z > d || (z == d && s.face < id) {
-                    depth[i] = z;
-                    ids[i] = s.face;
-                }
+        let e = [edge_at(0, px, py), edge_at(1, px, py), edge_at(2, px, py)];
+        // The covered samples of the row are one span: each edge bounds it on one
+        // side, found exactly by integer division.
+        let (mut lo, mut hi) = (xa, xb);
+        for k in 0..3 {
+            let (step, c) = (step_x[k] * SUB, e[k] + bias[k]);
+            match step.cmp(&0) {
+                std::cmp::Ordering::Greater => lo = lo.max(xa - (c.div_euclid(step))),
+                std::cmp::Ordering::Less => hi = hi.min(xa + c.div_euclid(-step)),
+                std::cmp::Ordering::Equal if c < 0 => hi = lo - 1,
+                std::cmp::Ordering::Equal => {}
             }
-            e[0] += step_x[0] * SUB;
-            e[1] += step_x[1] * SUB;
-            e[2] += step_x[2] * SUB;
+        }
+        if lo > hi {
+            continue;
+        }
+        let row = (sy - y0) as usize * width;
+        let off = lo - xa;
+        let mut e1 = e[1] + step_x[1] * SUB * off;
+        let mut e2 = e[2] + step_x[2] * SUB * off;
+        let (d1, d2) = (step_x[1] * SUB, step_x[2] * SUB);
+        for sx in lo..=hi {
+            let z = s.iw[0] + e1 as f32 * k1 + e2 as f32 * k2;
+            let i = row + sx as usize;
+            let (d, id) = (depth[i], ids[i]);
+            if z > d || (z == d && s.face < id) {
+                depth[i] = z;
+                ids[i] = s.face;
+            }
+            e1 += d1;
+            e2 += d2;
         }
     }
 }
@@ -292,6 +309,55 @@ mod tests {
             ],
             vec![[0, 1, 2], [0, 2, 3]],
         )
+    }
+
+    /// The exact per-sample test the spans must reproduce.
+    fn covers(s: &Setup, x: i64, y: i64) -> bool {
+        let [a, b, c] = s.v;
+        let (px, py) = (x * SUB + SUB / 2, y * SUB + SUB / 2);
+        [(b, c), (c, a), (a, b)].iter().all(|(p, q)| {
+            let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+            let e = dx * (py - p[1]) - dy * (px - p[0]);
+            let top_left = (dy == 0 && dx > 0) || dy < 0;
+            e > 0 || (e == 0 && top_left)
+        })
+    }
+
+    #[test]
+    fn spans_cover_exactly_the_samples_inside() {
+        // Pseudo-random triangles with vertices on and off the sample centres.
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 33) % 4096) as f64 / 64.0 - 8.0
+        };
+        let (w, h) = (48usize, 40usize);
+        for t in 0..400 {
+            let verts: Vec<Projected> = (0..3)
+                .map(|_| Projected {
+                    // Every fourth triangle has its vertices on sample centres and
+                    // edges through them, to exercise the tie rule.
+                    x: if t % 4 == 0 { next().round() + 0.5 } else { next() * 3.0 + 20.0 },
+                    y: if t % 4 == 0 { next().round() + 0.5 } else { next() * 3.0 + 20.0 },
+                    inv_w: 1.0,
+                })
+                .collect();
+            let Outcome::Draw(s) = setup(0, &[0, 1, 2], &verts, w, h) else {
+                continue;
+            };
+            let mut depth = vec![0f32; w * h];
+            let mut ids = vec![EMPTY; w * h];
+            scan(&s, 0, h as i64 - 1, w, &mut depth, &mut ids);
+            for y in 0..h {
+                for x in 0..w {
+                    assert_eq!(
+                        ids[y * w + x] == 0,
+                        covers(&s, x as i64, y as i64),
+                        "triangle {t} sample ({x}, {y})"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -78,6 +78,7 @@ pub fn resolve(s: &Scene<'_>) -> Vec<u8> {
     pixels
 }
 
+#[inline(never)]
 fn resolve_row(s: &Scene<'_>, y: usize, row: &mut [u8]) {
     let ss = s.vis.ss as usize;
     let n = (ss * ss) as f32;
@@ -140,6 +141,7 @@ fn resolve_row(s: &Scene<'_>, y: usize, row: &mut [u8]) {
 }
 
 /// Colour of face `id` at pixel position `p` (pixel units).
+#[inline(never)]
 fn shade_face(s: &Scene<'_>, id: u32, p: [f64; 2]) -> Rgb {
     let f = s.mesh.faces[id as usize];
     let ss = s.vis.ss as f64;

@@ -79,7 +79,7 @@ pub struct Lighting {
     sky: Rgb,
     ground: Rgb,
     wrap: f32,
-    shininess: f32,
+    shininess: i32,
 }
 
 /// The clay albedo (sRGB #c8bcae, a warm light grey).
@@ -94,13 +94,13 @@ impl Default for Lighting {
                 // Key: upper left, in front.
                 Light {
                     dir: unit3([-0.55, 0.6, 0.58]),
-                    colour: [1.0, 0.95, 0.88],
+                    colour: [1.08, 1.02, 0.94],
                     specular: 0.10,
                 },
                 // Fill: right, a little low, in front.
                 Light {
                     dir: unit3([0.8, -0.05, 0.6]),
-                    colour: [0.26, 0.29, 0.34],
+                    colour: [0.2, 0.23, 0.28],
                     specular: 0.0,
                 },
                 // Rim: behind, above.
@@ -110,10 +110,10 @@ impl Default for Lighting {
                     specular: 0.15,
                 },
             ],
-            sky: [0.16, 0.17, 0.19],
-            ground: [0.07, 0.065, 0.06],
-            wrap: 0.25,
-            shininess: 20.0,
+            sky: [0.13, 0.14, 0.16],
+            ground: [0.05, 0.045, 0.04],
+            wrap: 0.15,
+            shininess: 20,
         }
     }
 }
@@ -135,7 +135,7 @@ impl Lighting {
             if l.specular > 0.0 && ndl > 0.0 {
                 let h = unit3([l.dir[0] + v[0], l.dir[1] + v[1], l.dir[2] + v[2]]);
                 let ndh = (n[0] * h[0] + n[1] * h[1] + n[2] * h[2]).max(0.0);
-                spec = l.specular * ndh.powf(self.shininess);
+                spec = l.specular * ndh.powi(self.shininess);
             }
             for k in 0..3 {
                 out[k] += l.colour[k] * (albedo[k] * diffuse + spec);

@@ -45,6 +45,42 @@ pub fn level_caption(level: usize, faces: usize, relative_error: f64) -> String 
     )
 }
 
+/// The contact sheet of an LOD set: `levels` finest first, each captioned with
+/// [`level_caption`] from its face count and its relative Metro error (forward mean,
+/// as the manifest's table). `opts.render.width`/`height` of 0 pick
+/// [`default_size`].
+pub fn lod_preview(levels: &[&Mesh], relative_errors: &[f64], opts: &SheetOptions) -> Result<Image> {
+    if levels.len() != relative_errors.len() {
+        return Err(Error::input(format!(
+            "{} levels but {} errors",
+            levels.len(),
+            relative_errors.len()
+        )));
+    }
+    let panels: Vec<Panel<'_>> = levels
+        .iter()
+        .zip(relative_errors)
+        .enumerate()
+        .map(|(i, (m, &e))| Panel {
+            mesh: m,
+            caption: level_caption(i, m.face_count(), e),
+            overlays: Overlays::default(),
+        })
+        .collect();
+    let mut opts = opts.clone();
+    if opts.render.width == 0 || opts.render.height == 0 {
+        let (w, h) = default_size(levels.len(), opts.columns);
+        opts.render.width = w;
+        opts.render.height = h;
+    }
+    if opts.render.up.is_none() {
+        if let Some(first) = levels.first() {
+            opts.render.up = Some(super::detect_up(first));
+        }
+    }
+    contact_sheet(&panels, &opts)
+}
+
 /// Default sheet size for `n` panels: 480 × 540 pixels per cell.
 pub fn default_size(n: usize, columns: Option<usize>) -> (u32, u32) {
     let (c, r) = grid(n, columns);

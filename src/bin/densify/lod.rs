@@ -1,5 +1,6 @@
 //! `densify lod [MESH] [-o DIR] [--format glb|gltf|obj] [--levels K] [--faces a,b,c,d]
-//! [--ring n | n0,n1,…]`: build an LOD set and write it with its manifest.
+//! [--ring n | n0,n1,…] [--preview]`: build an LOD set and write it with its manifest
+//! (and, with `--preview`, a contact sheet of the levels).
 
 use densify::detect::NgOptions;
 use densify::lod::builder::{self, LodOptions, Stage};
@@ -55,6 +56,9 @@ pub struct Args {
     /// Print the manifest as JSON instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Also write a contact sheet of the levels, NAME_preview.png, beside them.
+    #[arg(long)]
+    pub preview: bool,
 }
 
 /// Runs the command.
@@ -148,10 +152,13 @@ pub fn run(args: Args) -> Result<()> {
         vertices: mesh.vertex_count(),
         content_hash: hash,
     };
-    let (preamble, copied) = match (&args.mesh, format) {
+    let (preamble, mut copied) = match (&args.mesh, format) {
         (Some(p), OutputFormat::Obj) => material_libraries(p, &args.output)?,
         _ => (Vec::new(), Vec::new()),
     };
+    if args.preview {
+        copied.push(write_preview(&set, &args.output, &name)?);
+    }
     let m = manifest::write_set_with(
         &set,
         &args.output,
@@ -210,6 +217,33 @@ pub fn run(args: Args) -> Result<()> {
         args.output.display()
     );
     Ok(())
+}
+
+/// Writes the contact sheet of the levels as `NAME_preview.png` into `dir` (before
+/// the manifest, which then lists it) and returns its file name.
+fn write_preview(set: &builder::LodSet, dir: &Path, name: &str) -> Result<String> {
+    let levels: Vec<&densify::Mesh> = set.levels.iter().map(|l| &l.result.mesh).collect();
+    let errors: Vec<f64> = set
+        .levels
+        .iter()
+        .map(|l| l.error.relative.forward.mean)
+        .collect();
+    let opts = densify::render::SheetOptions {
+        render: densify::render::RenderOptions {
+            width: 0,
+            height: 0,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let img = densify::render::lod_preview(&levels, &errors, &opts)?;
+    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let file = format!("{name}_preview.png");
+    img.write_png(&dir.join(&file))?;
+    Ok(file)
 }
 
 /// For an OBJ input: copies its material libraries (and the texture files they name, when

@@ -9,6 +9,7 @@ mod info;
 mod ipbench;
 mod lod;
 mod metro;
+mod render;
 mod simplify;
 mod train;
 
@@ -34,6 +35,8 @@ enum Command {
     Train(train::Args),
     /// Metro error (max, mean, RMS, Hausdorff) of mesh B against the reference mesh A.
     Metro(metro::Args),
+    /// Render a mesh (or a contact sheet of an LOD set) to a PNG, without a GPU.
+    Render(render::Args),
     /// Simplify a mesh to a face budget by quadric edge collapse, keeping the n-ring
     /// faces around given vertices unchanged.
     Simplify(simplify::Args),
@@ -57,6 +60,7 @@ fn main() -> ExitCode {
         Command::Lod(a) => lod::run(a),
         Command::Metro(a) => metro::run(a),
         Command::Simplify(a) => simplify::run(a),
+        Command::Render(a) => render::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -48,6 +48,22 @@ const IDENTITY: M4 = [
 
 /// Reads glTF JSON or GLB. `base` is the folder for external buffers.
 pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mesh> {
+    let (doc, buffers) = parse(bytes, path, base)?;
+    build(&doc, &buffers, path, |_| true)
+}
+
+/// Reads every mesh of a glTF JSON or GLB file as a mesh of its own, in document
+/// order (each with the transform of the first node instancing it in the default
+/// scene, as [`read`] applies it).
+pub(crate) fn read_meshes(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Vec<Mesh>> {
+    let (doc, buffers) = parse(bytes, path, base)?;
+    (0..doc.meshes().len())
+        .map(|i| build(&doc, &buffers, path, |m| m == i))
+        .collect()
+}
+
+/// The document and its buffers, checked.
+fn parse(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<(gltf::Document, Vec<Vec<u8>>)> {
     let err = |m: String| parse_error(path, None, m);
     // The gltf crate (1.4) underflows on a GLB whose declared length is below the
     // 12-byte header; check that here.
@@ -80,9 +96,18 @@ pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mes
     let blob = g.blob;
     let doc = gltf::Document::from_json(g.document.into_json())
         .map_err(|e| err(format!("invalid glTF: {e}")))?;
-    let doc = &doc;
-    let buffers = load_buffers(doc, blob.as_deref(), path, base)?;
+    let buffers = load_buffers(&doc, blob.as_deref(), path, base)?;
+    Ok((doc, buffers))
+}
 
+/// One mesh from the glTF meshes `select` picks (by index), concatenated.
+fn build(
+    doc: &gltf::Document,
+    buffers: &[Vec<u8>],
+    path: &Path,
+    select: impl Fn(usize) -> bool,
+) -> Result<Mesh> {
+    let err = |m: String| parse_error(path, None, m);
     let transforms = mesh_transforms(doc);
     let mut mesh = Mesh::default();
     let mut normals: Vec<[f32; 3]> = Vec::new();
@@ -93,7 +118,7 @@ pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mes
     // share both share the vertices.
     type Key = (usize, Option<usize>, Option<usize>, [u64; 16]);
     let mut shared: HashMap<Key, u32> = HashMap::new();
-    for m in doc.meshes() {
+    for m in doc.meshes().filter(|m| select(m.index())) {
         let xf = transforms[m.index()];
         let flip = det3(&xf) < 0.0;
         let nxf = normal_matrix(&xf);
@@ -126,12 +151,12 @@ pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mes
                     if b + count > u32::MAX as usize {
                         return Err(err(format!("{what}: too many vertices")));
                     }
-                    let p = read_vec3(&pa, &buffers, &format!("{what} POSITION"), path)?;
+                    let p = read_vec3(&pa, buffers, &format!("{what} POSITION"), path)?;
                     mesh.positions
                         .extend(p.iter().map(|v| transform_point(&xf, *v)));
                     match &na {
                         Some(a) => {
-                            let n = read_vec3(a, &buffers, &format!("{what} NORMAL"), path)?;
+                            let n = read_vec3(a, buffers, &format!("{what} NORMAL"), path)?;
                             if n.len() != count {
                                 return Err(err(format!(
                                     "{what}: NORMAL count differs from POSITION"
@@ -146,7 +171,7 @@ pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mes
                     }
                     match &ta {
                         Some(a) => {
-                            let t = read_uv(a, &buffers, &format!("{what} TEXCOORD_0"), path)?;
+                            let t = read_uv(a, buffers, &format!("{what} TEXCOORD_0"), path)?;
                             if t.len() != count {
                                 return Err(err(format!(
                                     "{what}: TEXCOORD_0 count differs from POSITION"
@@ -164,7 +189,7 @@ pub(crate) fn read(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Mes
                 }
             };
             let idx: Vec<u32> = match prim.indices() {
-                Some(a) => read_indices(&a, &buffers, &format!("{what} indices"), path)?,
+                Some(a) => read_indices(&a, buffers, &format!("{what} indices"), path)?,
                 None => (0..count as u32).collect(),
             };
             if let Some(&bad) = idx.iter().find(|&&i| i as usize >= count) {

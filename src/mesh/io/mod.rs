@@ -154,6 +154,26 @@ pub fn read(path: &Path) -> Result<Mesh> {
     parse_with_base(&bytes, format, path, base.as_deref())
 }
 
+/// Reads every mesh of a glTF or GLB file as a separate [`Mesh`], in document order
+/// (an LOD file holds one mesh per level). Node transforms are applied as [`read`]
+/// applies them.
+pub fn read_gltf_meshes(path: &Path) -> Result<Vec<Mesh>> {
+    let bytes = fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let format = detect(path, &bytes)?;
+    if !matches!(format, Format::Gltf | Format::Glb) {
+        return Err(parse_error(
+            path,
+            None,
+            format!("not a glTF file (read as {format:?})"),
+        ));
+    }
+    let base = path.parent().map(Path::to_path_buf);
+    gltf::read_meshes(&bytes, path, base.as_deref())
+}
+
 /// Parses a mesh held in memory. `name` is used in error messages and for format
 /// detection by extension; a glTF's external buffers cannot be resolved from memory
 /// (only `data:` URIs and the GLB binary chunk are).

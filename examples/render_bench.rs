@@ -27,7 +27,10 @@ fn main() -> densify::Result<()> {
             "--samples" => {
                 samples = value(i)
                     .split(',')
-                    .map(|s| s.parse().map_err(|_| densify::Error::input("bad --samples")))
+                    .map(|s| {
+                        s.parse()
+                            .map_err(|_| densify::Error::input("bad --samples"))
+                    })
                     .collect::<densify::Result<_>>()?
             }
             "--repeat" => {

@@ -349,8 +349,8 @@ pub fn read_set(path: &Path) -> Result<ReadSet> {
         line: None,
         message: m,
     };
-    let manifest: Manifest =
-        serde_json::from_slice(&bytes).map_err(|e| parse_err(format!("not an LOD manifest: {e}")))?;
+    let manifest: Manifest = serde_json::from_slice(&bytes)
+        .map_err(|e| parse_err(format!("not an LOD manifest: {e}")))?;
     if manifest.format != MANIFEST_FORMAT {
         return Err(parse_err(format!(
             "format is {:?}, expected {MANIFEST_FORMAT:?}",
@@ -373,7 +373,10 @@ pub fn read_set(path: &Path) -> Result<ReadSet> {
         let file = dir.join(&entry.file);
         let lower = entry.file.to_ascii_lowercase();
         if lower.ends_with(".glb") || lower.ends_with(".gltf") {
-            if gltf_cache.as_ref().map_or(true, |(f, _, _)| *f != entry.file) {
+            if gltf_cache
+                .as_ref()
+                .map_or(true, |(f, _, _)| *f != entry.file)
+            {
                 let meshes = io::read_gltf_meshes(&file)?;
                 let order = lod_mesh_order(&file)?;
                 gltf_cache = Some((entry.file.clone(), meshes, order));
@@ -381,17 +384,14 @@ pub fn read_set(path: &Path) -> Result<ReadSet> {
             let Some((_, meshes, order)) = &gltf_cache else {
                 unreachable!("filled above")
             };
-            let m = order
-                .get(i)
-                .and_then(|&k| meshes.get(k))
-                .ok_or_else(|| {
-                    Error::input(format!(
-                        "{}: the manifest lists {} levels, the file holds {}",
-                        file.display(),
-                        manifest.levels.len(),
-                        order.len()
-                    ))
-                })?;
+            let m = order.get(i).and_then(|&k| meshes.get(k)).ok_or_else(|| {
+                Error::input(format!(
+                    "{}: the manifest lists {} levels, the file holds {}",
+                    file.display(),
+                    manifest.levels.len(),
+                    order.len()
+                ))
+            })?;
             levels.push(m.clone());
         } else {
             levels.push(io::read(&file)?);
@@ -405,8 +405,8 @@ pub fn read_set(path: &Path) -> Result<ReadSet> {
 }
 
 /// Mesh indices of the levels of an LOD glTF: the first scene node's mesh, then
-/// those of the nodes in its `MSFT_lod.ids`.
-fn lod_mesh_order(path: &Path) -> Result<Vec<usize>> {
+/// those of the nodes in its `MSFT_lod.ids` (one entry for a file without LODs).
+pub fn lod_mesh_order(path: &Path) -> Result<Vec<usize>> {
     let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,

@@ -176,7 +176,11 @@ impl Camera {
     #[inline]
     pub fn project(&self, p: V3) -> [f64; 3] {
         let [x, y, z] = self.to_view(p);
-        [self.cx + self.focal * x / z, self.cy - self.focal * y / z, z]
+        [
+            self.cx + self.focal * x / z,
+            self.cy - self.focal * y / z,
+            z,
+        ]
     }
 
     /// The same camera for an image `factor` times larger in each direction.
@@ -428,7 +432,14 @@ mod tests {
             place(0.0, -1.0, 1.0),
             place(1.5, 0.0, 0.0),
         ];
-        let mut faces = vec![[0, 2, 1], [0, 3, 2], [0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]];
+        let mut faces = vec![
+            [0, 2, 1],
+            [0, 3, 2],
+            [0, 1, 4],
+            [1, 2, 4],
+            [2, 3, 4],
+            [3, 0, 4],
+        ];
         // Orient every face outwards (away from the centroid).
         let c: V3 = std::array::from_fn(|i| pos.iter().map(|p| p[i] as f64).sum::<f64>() / 5.0);
         let mut m = Mesh::from_triangles(pos, Vec::new());
@@ -445,7 +456,12 @@ mod tests {
 
     #[test]
     fn a_flat_base_gives_the_up_axis_and_y_is_the_default() {
-        for up in [Up::Z, Up::parse("-z").unwrap(), Up::parse("x").unwrap(), Up::Y] {
+        for up in [
+            Up::Z,
+            Up::parse("-z").unwrap(),
+            Up::parse("x").unwrap(),
+            Up::Y,
+        ] {
             assert_eq!(detect_up(&pedestal(up)), up, "{up:?}");
         }
         // No flat base anywhere: +Y.

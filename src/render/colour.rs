@@ -36,7 +36,11 @@ impl ColourMap {
     /// map needs at least one stop (an empty list gives transparent black).
     pub fn new(mut stops: Vec<Stop>) -> ColourMap {
         for s in &mut stops {
-            s.at = if s.at.is_nan() { 0.0 } else { s.at.clamp(0.0, 1.0) };
+            s.at = if s.at.is_nan() {
+                0.0
+            } else {
+                s.at.clamp(0.0, 1.0)
+            };
             s.opacity = if s.opacity.is_nan() {
                 0.0
             } else {
@@ -105,7 +109,13 @@ fn interpolate(stops: &[Stop], t: f32) -> (Rgb, f32) {
     let Some(first) = stops.first() else {
         return ([0.0; 3], 0.0);
     };
-    let srgb = |c: u32| [(c >> 16 & 255) as f32, (c >> 8 & 255) as f32, (c & 255) as f32];
+    let srgb = |c: u32| {
+        [
+            (c >> 16 & 255) as f32,
+            (c >> 8 & 255) as f32,
+            (c & 255) as f32,
+        ]
+    };
     let (a, b) = match stops.iter().position(|s| s.at >= t) {
         Some(0) => (first, first),
         Some(i) => (&stops[i - 1], &stops[i]),
@@ -213,7 +223,14 @@ impl ColourBar {
             (1.0, self.min),
         ] {
             let ty = top + frac * (bottom - top);
-            img.fill_rect(x + bar, ty - line / 2.0, x + bar + size * 0.3, ty + line / 2.0, ink, 1.0);
+            img.fill_rect(
+                x + bar,
+                ty - line / 2.0,
+                x + bar + size * 0.3,
+                ty + line / 2.0,
+                ink,
+                1.0,
+            );
             text::draw(
                 img,
                 &format_value(v),

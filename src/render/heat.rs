@@ -81,7 +81,10 @@ mod tests {
             let d = v * diag / 100.0;
             assert!(d > 0.09 && d <= 0.1 + 1e-5, "{d}");
         }
-        assert_eq!(scale(&[&e], None).unwrap(), e.iter().copied().fold(0.0, f32::max));
+        assert_eq!(
+            scale(&[&e], None).unwrap(),
+            e.iter().copied().fold(0.0, f32::max)
+        );
         assert_eq!(scale(&[&e], Some(2.0)).unwrap(), 2.0);
         assert!(scale(&[&e], Some(-1.0)).is_err());
         assert!(scale(&[&[0.0]], None).unwrap() > 0.0);

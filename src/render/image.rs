@@ -72,9 +72,9 @@ impl Image {
         let a = alpha.min(1.0);
         let i = (y as usize * self.width as usize + x as usize) * 4;
         let t = tables();
-        for k in 0..3 {
+        for (k, c) in colour.iter().enumerate() {
             let under = t.to_linear[self.pixels[i + k] as usize];
-            self.pixels[i + k] = encode_channel(under + (colour[k] - under) * a);
+            self.pixels[i + k] = encode_channel(under + (c - under) * a);
         }
         let under_a = self.pixels[i + 3] as f32 / 255.0;
         self.pixels[i + 3] = ((under_a + (1.0 - under_a) * a) * 255.0 + 0.5) as u8;

@@ -137,10 +137,7 @@ pub fn parse_size(s: &str) -> Result<(u32, u32)> {
             image::MAX_SIDE
         ))
     };
-    let (w, h) = s
-        .trim()
-        .split_once(['x', 'X'])
-        .ok_or_else(bad)?;
+    let (w, h) = s.trim().split_once(['x', 'X']).ok_or_else(bad)?;
     let w: u32 = w.trim().parse().map_err(|_| bad())?;
     let h: u32 = h.trim().parse().map_err(|_| bad())?;
     image::check_size(w, h).map_err(|_| bad())?;
@@ -197,7 +194,9 @@ pub fn check_mesh(mesh: &Mesh) -> Result<()> {
         )));
     }
     if let Some(w) = mesh.weld.iter().find(|&&w| w as usize >= n) {
-        return Err(Error::input(format!("weld id {w} is past the {n} vertices")));
+        return Err(Error::input(format!(
+            "weld id {w} is past the {n} vertices"
+        )));
     }
     Ok(())
 }
@@ -363,8 +362,14 @@ mod tests {
         nan.positions[3][1] = f32::NAN;
         assert!(render(&nan, &o, &none).is_err());
         for opts in [
-            RenderOptions { width: 0, ..o.clone() },
-            RenderOptions { samples: 9, ..o.clone() },
+            RenderOptions {
+                width: 0,
+                ..o.clone()
+            },
+            RenderOptions {
+                samples: 9,
+                ..o.clone()
+            },
             RenderOptions {
                 view: View::Orbit {
                     azimuth: 0.0,

@@ -173,7 +173,7 @@ impl Overlays {
 
 /// Default dot radius for an image.
 pub fn default_radius(img: &Image) -> f32 {
-    (img.width.min(img.height) as f32 / 170.0).max(2.0)
+    (img.width.min(img.height) as f32 / 110.0).max(2.5)
 }
 
 /// Draws the point sets, depth-tested against `vis` (made with `camera`).
@@ -202,13 +202,13 @@ pub fn draw_points(
             }
             let sx = (x * vis.ss as f64).floor();
             let sy = (y * vis.ss as f64).floor();
-            let visible = if sx < 0.0 || sy < 0.0 || sx >= vis.width as f64 || sy >= vis.height as f64
-            {
-                true
-            } else {
-                let i = sy as usize * vis.width + sx as usize;
-                vis.ids[i] == EMPTY || z <= 1.0 / vis.depth[i] as f64 + tol
-            };
+            let visible =
+                if sx < 0.0 || sy < 0.0 || sx >= vis.width as f64 || sy >= vis.height as f64 {
+                    true
+                } else {
+                    let i = sy as usize * vis.width + sx as usize;
+                    vis.ids[i] == EMPTY || z <= 1.0 / vis.depth[i] as f64 + tol
+                };
             let alpha = match (visible, set.hidden) {
                 (true, _) => 1.0,
                 (false, Hidden::Faint(a)) => a.clamp(0.0, 1.0),
@@ -231,8 +231,14 @@ pub fn draw_points(
         let set = &sets[d.set];
         let r = set.radius.unwrap_or(auto) as f64;
         let rim_w = (r * 0.3).clamp(0.8, 3.0);
-        let (x0, x1) = ((d.x - r - 1.0).floor() as i64, (d.x + r + 1.0).ceil() as i64);
-        let (y0, y1) = ((d.y - r - 1.0).floor() as i64, (d.y + r + 1.0).ceil() as i64);
+        let (x0, x1) = (
+            (d.x - r - 1.0).floor() as i64,
+            (d.x + r + 1.0).ceil() as i64,
+        );
+        let (y0, y1) = (
+            (d.y - r - 1.0).floor() as i64,
+            (d.y + r + 1.0).ceil() as i64,
+        );
         for py in y0..=y1 {
             for px in x0..=x1 {
                 let dx = px as f64 + 0.5 - d.x;

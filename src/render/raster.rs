@@ -127,7 +127,8 @@ fn setup(face: u32, f: &[u32; 3], verts: &[Projected], w: usize, h: usize) -> Ou
         }
     }
     let mut iw = p.map(|q| q.inv_w);
-    let mut area = (v[1][0] - v[0][0]) * (v[2][1] - v[0][1]) - (v[1][1] - v[0][1]) * (v[2][0] - v[0][0]);
+    let mut area =
+        (v[1][0] - v[0][0]) * (v[2][1] - v[0][1]) - (v[1][1] - v[0][1]) * (v[2][0] - v[0][0]);
     if area == 0 {
         return Outcome::Invisible;
     }
@@ -328,7 +329,9 @@ mod tests {
         // Pseudo-random triangles with vertices on and off the sample centres.
         let mut state = 12345u64;
         let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((state >> 33) % 4096) as f64 / 64.0 - 8.0
         };
         let (w, h) = (48usize, 40usize);
@@ -337,8 +340,16 @@ mod tests {
                 .map(|_| Projected {
                     // Every fourth triangle has its vertices on sample centres and
                     // edges through them, to exercise the tie rule.
-                    x: if t % 4 == 0 { next().round() + 0.5 } else { next() * 3.0 + 20.0 },
-                    y: if t % 4 == 0 { next().round() + 0.5 } else { next() * 3.0 + 20.0 },
+                    x: if t % 4 == 0 {
+                        next().round() + 0.5
+                    } else {
+                        next() * 3.0 + 20.0
+                    },
+                    y: if t % 4 == 0 {
+                        next().round() + 0.5
+                    } else {
+                        next() * 3.0 + 20.0
+                    },
                     inv_w: 1.0,
                 })
                 .collect();
@@ -411,8 +422,12 @@ mod tests {
         // A nearer square in front hides the others.
         let mut n = quad();
         let k = n.positions.len() as u32;
-        n.positions
-            .extend([[0.2, 0.2, 0.5], [0.8, 0.2, 0.5], [0.8, 0.8, 0.5], [0.2, 0.8, 0.5]]);
+        n.positions.extend([
+            [0.2, 0.2, 0.5],
+            [0.8, 0.2, 0.5],
+            [0.8, 0.8, 0.5],
+            [0.2, 0.8, 0.5],
+        ]);
         n.faces.extend([[k, k + 1, k + 2], [k, k + 2, k + 3]]);
         let pts: Vec<_> = n.positions.iter().map(|p| p.map(f64::from)).collect();
         let cam = Camera::frame(&pts, View::Front, Up::Y, 32, 32).unwrap();

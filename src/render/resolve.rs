@@ -95,10 +95,7 @@ fn resolve_row(s: &Scene<'_>, y: usize, row: &mut [u8]) {
                 if id == EMPTY {
                     continue;
                 }
-                let (px, py) = (
-                    (x * ss + i) as f64 + 0.5,
-                    sy as f64 + 0.5,
-                );
+                let (px, py) = ((x * ss + i) as f64 + 0.5, sy as f64 + 0.5);
                 match groups.iter_mut().find(|g| g.0 == id) {
                     Some(g) => {
                         g.1 += 1;
@@ -151,7 +148,8 @@ fn shade_face(s: &Scene<'_>, id: u32, p: [f64; 2]) -> Rgb {
     let c = [q[2].x / ss, q[2].y / ss];
     // Screen-space barycentrics.
     let area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-    let e = |u: [f64; 2], v: [f64; 2]| (v[0] - u[0]) * (p[1] - u[1]) - (v[1] - u[1]) * (p[0] - u[0]);
+    let e =
+        |u: [f64; 2], v: [f64; 2]| (v[0] - u[0]) * (p[1] - u[1]) - (v[1] - u[1]) * (p[0] - u[0]);
     let mut l = [e(b, c) / area, e(c, a) / area, e(a, b) / area];
     for x in &mut l {
         *x = x.clamp(0.0, 1.0);
@@ -170,7 +168,8 @@ fn shade_face(s: &Scene<'_>, id: u32, p: [f64; 2]) -> Rgb {
         l = [1.0 / 3.0; 3];
     }
     let pos3 = f.map(|v| s.mesh.positions[v as usize].map(f64::from));
-    let pos: V3 = std::array::from_fn(|k| l[0] * pos3[0][k] + l[1] * pos3[1][k] + l[2] * pos3[2][k]);
+    let pos: V3 =
+        std::array::from_fn(|k| l[0] * pos3[0][k] + l[1] * pos3[1][k] + l[2] * pos3[2][k]);
     let cam = s.camera;
     let to_eye = sub(cam.eye, pos);
     let geo = cross(sub(pos3[1], pos3[0]), sub(pos3[2], pos3[0]));
@@ -179,7 +178,8 @@ fn shade_face(s: &Scene<'_>, id: u32, p: [f64; 2]) -> Rgb {
     let mut n = match (s.shading, s.normals) {
         (Shading::Smooth, Some(normals)) => {
             let vn = f.map(|v| normals[v as usize].map(f64::from));
-            let m: V3 = std::array::from_fn(|k| l[0] * vn[0][k] + l[1] * vn[1][k] + l[2] * vn[2][k]);
+            let m: V3 =
+                std::array::from_fn(|k| l[0] * vn[0][k] + l[1] * vn[1][k] + l[2] * vn[2][k]);
             unit(m).unwrap_or(face_n)
         }
         _ => face_n,
@@ -220,9 +220,13 @@ fn shade_face(s: &Scene<'_>, id: u32, p: [f64; 2]) -> Rgb {
     }
     let mut out = s.lighting.shade(n_cam, v_cam, albedo);
     if let Some(wire) = s.wire {
-        let d = [dist_to_line(p, b, c), dist_to_line(p, c, a), dist_to_line(p, a, b)]
-            .into_iter()
-            .fold(f64::INFINITY, f64::min);
+        let d = [
+            dist_to_line(p, b, c),
+            dist_to_line(p, c, a),
+            dist_to_line(p, a, b),
+        ]
+        .into_iter()
+        .fold(f64::INFINITY, f64::min);
         let cover = ((wire.width as f64 / 2.0 + 0.5 - d).clamp(0.0, 1.0)) as f32 * wire.opacity;
         mix(&mut out, wire.colour, cover);
     }

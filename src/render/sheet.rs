@@ -49,7 +49,11 @@ pub fn level_caption(level: usize, faces: usize, relative_error: f64) -> String 
 /// [`level_caption`] from its face count and its relative Metro error (forward mean,
 /// as the manifest's table). `opts.render.width`/`height` of 0 pick
 /// [`default_size`].
-pub fn lod_preview(levels: &[&Mesh], relative_errors: &[f64], opts: &SheetOptions) -> Result<Image> {
+pub fn lod_preview(
+    levels: &[&Mesh],
+    relative_errors: &[f64],
+    opts: &SheetOptions,
+) -> Result<Image> {
     if levels.len() != relative_errors.len() {
         return Err(Error::input(format!(
             "{} levels but {} errors",
@@ -116,7 +120,7 @@ pub fn contact_sheet(panels: &[Panel<'_>], opts: &SheetOptions) -> Result<Image>
         .map_or(0, |b| b.width_needed(ro.height));
     let cell_w = ro.width.saturating_sub(bar_w) / cols as u32;
     let cell_h = ro.height / rows as u32;
-    let caption_h = ((cell_h as f32 * 0.1).clamp(14.0, 64.0)) as u32;
+    let caption_h = ((cell_h as f32 * 0.1).clamp(24.0, 64.0)) as u32;
     let pic_h = cell_h.saturating_sub(caption_h);
     if cell_w < 8 || pic_h < 8 {
         return Err(Error::input(format!(
@@ -156,8 +160,15 @@ pub fn contact_sheet(panels: &[Panel<'_>], opts: &SheetOptions) -> Result<Image>
         }
     };
     let ink = ink_for(ro.background);
-    let size = caption_h as f32 * 0.42;
+    let base_size = caption_h as f32 * 0.45;
     for (i, p) in panels.iter().enumerate() {
+        // Shrink a caption that would not fit its cell.
+        let w = text::width(&p.caption, base_size);
+        let size = if w > 0.94 * cell_w as f32 {
+            base_size * 0.94 * cell_w as f32 / w
+        } else {
+            base_size
+        };
         let overlays = Overlays {
             colour_bar: None,
             ..p.overlays.clone()
@@ -193,7 +204,10 @@ mod tests {
         assert_eq!(grid(6, None), (3, 2));
         assert_eq!(grid(7, Some(2)), (2, 4));
         assert_eq!(grid(3, Some(10)), (3, 1));
-        assert_eq!(level_caption(1, 12000, 0.000312), "LOD1 · 12000 faces · err 0.0312 %");
+        assert_eq!(
+            level_caption(1, 12000, 0.000312),
+            "LOD1 · 12000 faces · err 0.0312 %"
+        );
     }
 
     #[test]

@@ -253,6 +253,27 @@ fn view(args: &Args) -> Result<View> {
     }
 }
 
+/// Reads the mesh to render; of an LOD glTF (`MSFT_lod`), which holds every level,
+/// only LOD0.
+fn read_mesh(path: &Path) -> Result<Mesh> {
+    let lower = path.to_string_lossy().to_ascii_lowercase();
+    if lower.ends_with(".glb") || lower.ends_with(".gltf") {
+        let order = densify::lod::manifest::lod_mesh_order(path)?;
+        if order.len() > 1 {
+            eprintln!(
+                "densify: {} holds {} LOD levels; drawing LOD0 (give its folder or manifest for a contact sheet)",
+                path.display(),
+                order.len()
+            );
+            let meshes = io::read_gltf_meshes(path)?;
+            return meshes.into_iter().nth(order[0]).ok_or_else(|| {
+                Error::input(format!("{}: LOD0 names a missing mesh", path.display()))
+            });
+        }
+    }
+    io::read(path)
+}
+
 fn read_original(path: &Path) -> Result<Reference> {
     let m = io::read(path)?;
     Reference::new(&m)
@@ -289,10 +310,18 @@ pub fn run(args: Args) -> Result<()> {
             ));
         }
         let set = read_set(&args.input)?;
-        sheet(&args, &mut opts, size, &set.manifest, &set.levels, points.as_ref(), original.as_ref())?
+        sheet(
+            &args,
+            &mut opts,
+            size,
+            &set.manifest,
+            &set.levels,
+            points.as_ref(),
+            original.as_ref(),
+        )?
     } else {
         let t = std::time::Instant::now();
-        let mesh = io::read(&args.input)?;
+        let mesh = read_mesh(&args.input)?;
         log::debug!("render: mesh read in {:.3?}", t.elapsed());
         if let Some((w, h)) = size {
             opts.width = w;
@@ -303,7 +332,13 @@ pub fn run(args: Args) -> Result<()> {
             .as_deref()
             .map(|p| read_weights(p, &mesh))
             .transpose()?;
-        let mut o = overlays_for(&args, &mesh, points.as_ref(), args.ring.unwrap_or(0), weights.as_ref())?;
+        let mut o = overlays_for(
+            &args,
+            &mesh,
+            points.as_ref(),
+            args.ring.unwrap_or(0),
+            weights.as_ref(),
+        )?;
         if let Some(r) = &original {
             let e = render::heat::vertex_error(&mesh, r);
             let max = render::heat::scale(&[&e], args.heat_max)?;

@@ -130,6 +130,20 @@ typedef enum densify_origin {
 } densify_origin;
 
 /**
+ * Normals used for lighting (`densify_render_options.shading`).
+ */
+typedef enum densify_shading {
+    /**
+     * Interpolated vertex normals (the default).
+     */
+    DENSIFY_SHADING_SMOOTH = 0,
+    /**
+     * One normal per face.
+     */
+    DENSIFY_SHADING_FLAT = 1,
+} densify_shading;
+
+/**
  * What a fallible call returns. Numbers are part of the ABI: they are never reused
  * or renumbered, new codes get new numbers.
  */
@@ -189,6 +203,72 @@ typedef enum densify_tessellation {
      */
     DENSIFY_TESSELLATION_DELAUNAY_2D = 1,
 } densify_tessellation;
+
+/**
+ * The model's up axis (`densify_render_options.up`).
+ */
+typedef enum densify_up_axis {
+    /**
+     * Guessed from the mesh: +Y unless another direction has a clear flat base (the
+     * default).
+     */
+    DENSIFY_UP_AUTO = 0,
+    /**
+     * +X.
+     */
+    DENSIFY_UP_X = 1,
+    /**
+     * +Y (glTF).
+     */
+    DENSIFY_UP_Y = 2,
+    /**
+     * +Z.
+     */
+    DENSIFY_UP_Z = 3,
+    /**
+     * -X.
+     */
+    DENSIFY_UP_NEG_X = 4,
+    /**
+     * -Y.
+     */
+    DENSIFY_UP_NEG_Y = 5,
+    /**
+     * -Z.
+     */
+    DENSIFY_UP_NEG_Z = 6,
+} densify_up_axis;
+
+/**
+ * Camera direction of `densify_render_options.view`.
+ */
+typedef enum densify_view {
+    /**
+     * From the front (the default).
+     */
+    DENSIFY_VIEW_FRONT = 0,
+    /**
+     * From the model's right.
+     */
+    DENSIFY_VIEW_SIDE = 1,
+    /**
+     * From above.
+     */
+    DENSIFY_VIEW_TOP = 2,
+    /**
+     * Isometric (azimuth 45°, elevation 35.26°).
+     */
+    DENSIFY_VIEW_ISO = 3,
+    /**
+     * `azimuth` and `elevation` give the direction.
+     */
+    DENSIFY_VIEW_ORBIT = 4,
+} densify_view;
+
+/**
+ * The model's up direction: an axis with a sign.
+ */
+typedef struct Up Up;
 
 /**
  * The interest points found by `densify_detect`.
@@ -646,6 +726,59 @@ typedef struct densify_metro_result {
      */
     uint64_t region_samples;
 } densify_metro_result;
+
+/**
+ * Options of `densify_render_rgba`. Start from `densify_render_options_default()`.
+ */
+typedef struct densify_render_options {
+    /**
+     * `sizeof(densify_render_options)`.
+     */
+    size_t size;
+    /**
+     * Image width in pixels, 1..16384. Default: 256.
+     */
+    uint32_t width;
+    /**
+     * Image height in pixels, 1..16384. Default: 256.
+     */
+    uint32_t height;
+    /**
+     * A `densify_view` value. Default: `DENSIFY_VIEW_FRONT`.
+     */
+    uint32_t view;
+    /**
+     * Degrees about the up axis from the front towards the model's right, for
+     * `DENSIFY_VIEW_ORBIT`. Default: 0.
+     */
+    double azimuth;
+    /**
+     * Degrees above the horizon (-90..90), for `DENSIFY_VIEW_ORBIT`. Default: 0.
+     */
+    double elevation;
+    /**
+     * A `densify_up_axis` value. Default: `DENSIFY_UP_AUTO`.
+     */
+    uint32_t up;
+    /**
+     * A `densify_shading` value. Default: `DENSIFY_SHADING_SMOOTH`.
+     */
+    uint32_t shading;
+    /**
+     * Nonzero: draw the edges of the visible faces. Default: 0.
+     */
+    uint32_t wireframe;
+    /**
+     * Nonzero: transparent background (alpha = coverage), else a neutral grey
+     * gradient. Default: 0.
+     */
+    uint32_t transparent;
+    /**
+     * Coverage samples per pixel along each axis, 1..4 (`samples * samples` per pixel).
+     * Default: 3.
+     */
+    uint32_t samples;
+} densify_render_options;
 
 /**
  * Options of `densify_simplify`. Start from `densify_simplify_options_default()`.
@@ -1138,6 +1271,36 @@ struct densify_metro_options densify_metro_options_default(void);
  * NULL or writable for `result->size` bytes.
  */
 enum densify_status densify_metro(const struct densify_mesh *reference, const struct densify_mesh *approximation, const struct densify_metro_options *options, struct densify_metro_result *result);
+
+/**
+ * A `densify_render_options` with every field at its default and `size` set.
+ */
+struct densify_render_options densify_render_options_default(void);
+
+/**
+ * Bytes of the RGBA buffer `densify_render_rgba` fills for `options` (NULL: the
+ * defaults): `width * height * 4`.
+ *
+ * # Safety
+ * `options` must be NULL or readable for `options->size` bytes; `bytes` NULL or
+ * writable.
+ */
+enum densify_status densify_render_buffer_size(const struct densify_render_options *options, size_t *bytes);
+
+/**
+ * Renders `mesh` (software rasteriser: clay material, three-point light, coverage
+ * anti-aliasing; framed automatically) into `pixels`: `width * height` pixels of 4
+ * bytes R, G, B, A (sRGB, straight alpha), rows from the top, no padding.
+ * `pixels_size` is the buffer's size in bytes and must be at least
+ * `densify_render_buffer_size`'s answer; nothing is written on failure. `options`
+ * may be NULL for the defaults (256 x 256, front view). The same mesh and options
+ * give the same bytes on every call.
+ *
+ * # Safety
+ * `mesh` must be NULL or live; `options` NULL or readable for `options->size`
+ * bytes; `pixels` NULL or writable for `pixels_size` bytes.
+ */
+enum densify_status densify_render_rgba(const struct densify_mesh *mesh, const struct densify_render_options *options, uint8_t *pixels, size_t pixels_size);
 
 /**
  * A `densify_simplify_options` with every field at its default and `size` set.

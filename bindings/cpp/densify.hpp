@@ -311,6 +311,41 @@ inline densify_metro_result metro(const mesh &reference, const mesh &approximati
     return metro(reference.get(), approximation.get(), options);
 }
 
+/// A picture of a mesh: `width * height` RGBA8 pixels (sRGB, straight alpha), rows from
+/// the top.
+struct image {
+    std::uint32_t width = 0;
+    std::uint32_t height = 0;
+    std::vector<std::uint8_t> pixels;
+};
+
+/// Renders a mesh (C handle) with the software rasteriser (e.g. for a thumbnail).
+inline image render(const densify_mesh *m,
+                    const densify_render_options &options = densify_render_options_default()) {
+    std::size_t bytes = 0;
+    check(densify_render_buffer_size(&options, &bytes));
+    image img;
+    img.width = options.width;
+    img.height = options.height;
+    img.pixels.resize(bytes);
+    check(densify_render_rgba(m, &options, img.pixels.data(), img.pixels.size()));
+    return img;
+}
+
+/// Renders a mesh `width` x `height` from the front.
+inline image render(const mesh &m, std::uint32_t width, std::uint32_t height) {
+    densify_render_options o = densify_render_options_default();
+    o.width = width;
+    o.height = height;
+    return render(m.get(), o);
+}
+
+/// Renders a mesh with the given options.
+inline image render(const mesh &m,
+                    const densify_render_options &options = densify_render_options_default()) {
+    return render(m.get(), options);
+}
+
 /// A built LOD set (finest level first); level meshes live as long as the set.
 class lod_set {
 public:

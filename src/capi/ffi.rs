@@ -176,6 +176,29 @@ pub(crate) unsafe fn read_strided<const N: usize>(
     Ok(out)
 }
 
+/// Copies `data` into a caller's buffer of `capacity` bytes, failing (before writing
+/// anything) when it is too small.
+///
+/// # Safety
+/// `dst` must be non-NULL and valid for writing `capacity` bytes.
+pub(crate) unsafe fn write_bytes(
+    dst: *mut u8,
+    capacity: usize,
+    data: &[u8],
+    name: &str,
+) -> FfiResult {
+    if capacity < data.len() {
+        return Err(Failure::arg(format!(
+            "`{name}` holds {capacity} bytes; {} are needed",
+            data.len()
+        )));
+    }
+    // SAFETY: the caller guarantees `capacity` >= `data.len()` writable bytes at
+    // `dst`; `data` is a separate Rust allocation, so they do not overlap.
+    unsafe { std::ptr::copy_nonoverlapping(data.as_ptr(), dst, data.len()) };
+    Ok(())
+}
+
 /// Reads a caller's array of `count` u32 values.
 ///
 /// # Safety

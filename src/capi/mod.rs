@@ -30,6 +30,7 @@ mod ffi;
 pub mod lod;
 pub mod mesh;
 pub mod metro;
+pub mod render;
 pub mod simplify;
 pub mod status;
 
@@ -37,6 +38,7 @@ pub use detect::*;
 pub use lod::*;
 pub use mesh::*;
 pub use metro::*;
+pub use render::*;
 pub use simplify::*;
 pub use status::*;
 

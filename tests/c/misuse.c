@@ -755,6 +755,93 @@ static void test_lod(const char *tmpdir) {
     densify_mesh_free(m);
 }
 
+static void test_render(void) {
+    densify_mesh_desc d = tet_desc();
+    densify_mesh *m = NULL;
+    CHECK(densify_mesh_new(&d, &m) == DENSIFY_OK);
+    densify_render_options o = densify_render_options_default();
+    CHECK(o.size == sizeof o && o.width == 256 && o.height == 256 && o.samples == 3);
+    o.width = 64;
+    o.height = 48;
+    size_t need = 0;
+    CHECK(densify_render_buffer_size(&o, &need) == DENSIFY_OK);
+    CHECK(need == 64 * 48 * 4);
+    CHECK(densify_render_buffer_size(NULL, &need) == DENSIFY_OK && need == 256 * 256 * 4);
+    CHECK_FAIL(densify_render_buffer_size(&o, NULL), DENSIFY_ERROR_NULL_POINTER, "bytes");
+
+    size_t n = 64 * 48 * 4;
+    uint8_t *px = malloc(n), *again = malloc(n);
+    CHECK(px != NULL && again != NULL);
+    memset(px, 0xab, n);
+    CHECK_FAIL(densify_render_rgba(NULL, &o, px, n), DENSIFY_ERROR_NULL_POINTER, "mesh");
+    CHECK_FAIL(densify_render_rgba(m, &o, NULL, n), DENSIFY_ERROR_NULL_POINTER, "pixels");
+    CHECK_FAIL(densify_render_rgba(m, &o, px, n - 1), DENSIFY_ERROR_INVALID_ARGUMENT, "pixels_size");
+    densify_render_options bad = o;
+    bad.view = 9;
+    CHECK_FAIL(densify_render_rgba(m, &bad, px, n), DENSIFY_ERROR_INVALID_ARGUMENT, "view");
+    bad = o;
+    bad.view = DENSIFY_VIEW_ORBIT;
+    bad.elevation = 100;
+    CHECK_FAIL(densify_render_rgba(m, &bad, px, n), DENSIFY_ERROR_INVALID_ARGUMENT, "elevation");
+    bad = o;
+    bad.view = DENSIFY_VIEW_ORBIT;
+    bad.azimuth = NAN;
+    CHECK_FAIL(densify_render_rgba(m, &bad, px, n), DENSIFY_ERROR_INVALID_ARGUMENT, "azimuth");
+    bad = o;
+    bad.up = 7;
+    CHECK_FAIL(densify_render_rgba(m, &bad, px, n), DENSIFY_ERROR_INVALID_ARGUMENT, "`up`");
+    bad = o;
+    bad.shading = 2;
+    CHECK_FAIL(densify_render_rgba(m, &bad, px, n), DENSIFY_ERROR_INVALID_ARGUMENT, "shading");
+    bad = o;
+    bad.samples = 0;
+    CHECK_FAIL(densify_render_rgba(m, &bad, px, n), DENSIFY_ERROR_INVALID_ARGUMENT, "samples");
+    bad = o;
+    bad.width = 0;
+    CHECK_FAIL(densify_render_rgba(m, &bad, px, n), DENSIFY_ERROR_INVALID_ARGUMENT, "0x48");
+    bad = o;
+    bad.width = 20000;
+    CHECK_FAIL(densify_render_buffer_size(&bad, &need), DENSIFY_ERROR_INVALID_ARGUMENT, "out of range");
+    bad = o;
+    bad.size = 3;
+    CHECK_FAIL(densify_render_rgba(m, &bad, px, n), DENSIFY_ERROR_STRUCT_SIZE, "size");
+    bad.size = sizeof bad + 8;
+    CHECK_FAIL(densify_render_rgba(m, &bad, px, n), DENSIFY_ERROR_STRUCT_SIZE, "newer header");
+    /* Nothing was written by the failures. */
+    size_t untouched = 0;
+    for (size_t i = 0; i < n; i++) untouched += px[i] == 0xab;
+    CHECK(untouched == n);
+
+    CHECK(densify_render_rgba(m, &o, px, n) == DENSIFY_OK);
+    CHECK(px[3] == 255 && px[0] != 0xab);                   /* opaque background */
+    size_t centre = (24 * 64 + 32) * 4;
+    CHECK(px[centre + 3] == 255 && memcmp(px + centre, px, 3) != 0); /* the mesh */
+    CHECK(densify_render_rgba(m, &o, again, n) == DENSIFY_OK);
+    CHECK(memcmp(px, again, n) == 0);                        /* deterministic */
+    o.transparent = 1;
+    o.wireframe = 1;
+    o.view = DENSIFY_VIEW_ISO;
+    o.up = DENSIFY_UP_Z;
+    o.shading = DENSIFY_SHADING_FLAT;
+    CHECK(densify_render_rgba(m, &o, px, n) == DENSIFY_OK);
+    CHECK(px[3] == 0 && px[centre + 3] == 255);              /* transparent corner */
+    /* A caller built before `samples` existed gets the default (3). */
+    o = densify_render_options_default();
+    o.width = 64;
+    o.height = 48;
+    o.size = offsetof(densify_render_options, samples);
+    o.samples = 99; /* not read */
+    CHECK(densify_render_rgba(m, &o, again, n) == DENSIFY_OK);
+    o = densify_render_options_default();
+    o.width = 64;
+    o.height = 48;
+    CHECK(densify_render_rgba(m, &o, px, n) == DENSIFY_OK);
+    CHECK(memcmp(px, again, n) == 0);
+    free(px);
+    free(again);
+    densify_mesh_free(m);
+}
+
 int main(int argc, char **argv) {
     const char *tmpdir = argc > 1 ? argv[1] : "/tmp";
     test_status_names();
@@ -767,6 +854,7 @@ int main(int argc, char **argv) {
     test_simplify_and_metro();
     test_simplify_error_bound();
     test_lod(tmpdir);
+    test_render();
     test_threads();
     printf("misuse: %d passed, %d failed\n", passed, failed);
     return failed != 0;

@@ -61,6 +61,23 @@ int main() {
         CHECK(e.status() == DENSIFY_ERROR_NULL_POINTER);
     }
 
+    // A thumbnail: opaque background corner, the mesh in the middle; bad options throw.
+    densify::image thumb = densify::render(moved, 48, 32);
+    CHECK(thumb.width == 48 && thumb.height == 32 && thumb.pixels.size() == 48 * 32 * 4);
+    CHECK(thumb.pixels[3] == 255);
+    const std::uint8_t *mid = &thumb.pixels[(16 * 48 + 24) * 4];
+    CHECK(mid[3] == 255 && (mid[0] != thumb.pixels[0] || mid[1] != thumb.pixels[1]));
+    CHECK(densify::render(moved, 48, 32).pixels == thumb.pixels);
+    densify_render_options ro = densify_render_options_default();
+    ro.samples = 9;
+    try {
+        densify::render(moved, ro);
+        CHECK(false);
+    } catch (const densify::error &e) {
+        CHECK(e.status() == DENSIFY_ERROR_INVALID_ARGUMENT);
+        CHECK(std::string(e.what()).find("samples") != std::string::npos);
+    }
+
     // Separate handles on separate threads.
     std::vector<std::thread> threads;
     std::vector<int> ok(4, 0);

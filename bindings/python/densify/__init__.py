@@ -17,7 +17,7 @@ import numpy as np
 from . import _lib
 from ._lib import lib
 
-__all__ = ["DensifyError", "LodLevel", "Mesh", "Simplified", "build_lods", "detect", "frozen_faces", "metro", "simplify", "version"]
+__all__ = ["DensifyError", "LodLevel", "Mesh", "Simplified", "build_lods", "detect", "frozen_faces", "metro", "render", "simplify", "version"]
 
 
 class DensifyError(Exception):
@@ -355,6 +355,41 @@ def metro(reference, approximation, samples=0):
     r.size = ctypes.sizeof(r)
     _check(lib.densify_metro(reference._handle(), approximation._handle(), ctypes.byref(o), ctypes.byref(r)))
     return {name: getattr(r, name) for name, _ in _lib.MetroResult._fields_ if name not in ("size", "region_hausdorff", "region_samples")}
+
+
+_VIEWS = {"front": 0, "side": 1, "top": 2, "iso": 3}
+_UPS = {"auto": 0, "x": 1, "y": 2, "z": 3, "-x": 4, "-y": 5, "-z": 6}
+
+
+def render(mesh, width=256, height=256, view="front", azimuth=None, elevation=None, up="auto",
+           flat=False, wireframe=False, transparent=False, samples=3):
+    """A picture of ``mesh`` from the software rasteriser: a uint8 array of shape
+    (height, width, 4), RGBA (sRGB, straight alpha), rows from the top. ``view`` is
+    front, side, top or iso, or give ``azimuth``/``elevation`` in degrees; ``up`` is
+    auto, x, y, z, -x, -y or -z."""
+    o = lib.densify_render_options_default()
+    o.width = width
+    o.height = height
+    if azimuth is not None or elevation is not None:
+        o.view = 4
+        o.azimuth = azimuth or 0.0
+        o.elevation = elevation or 0.0
+    else:
+        if view not in _VIEWS:
+            raise ValueError(f"view must be one of {sorted(_VIEWS)}, got {view!r}")
+        o.view = _VIEWS[view]
+    if up not in _UPS:
+        raise ValueError(f"up must be one of {sorted(_UPS)}, got {up!r}")
+    o.up = _UPS[up]
+    o.shading = 1 if flat else 0
+    o.wireframe = 1 if wireframe else 0
+    o.transparent = 1 if transparent else 0
+    o.samples = samples
+    size = _lib.c_size()
+    _check(lib.densify_render_buffer_size(ctypes.byref(o), ctypes.byref(size)))
+    out = np.empty((height, width, 4), dtype=np.uint8)
+    _check(lib.densify_render_rgba(mesh._handle(), ctypes.byref(o), out.ctypes.data, out.nbytes))
+    return out
 
 
 class LodLevel:

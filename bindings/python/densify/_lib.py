@@ -184,6 +184,24 @@ class MetroOptions(ctypes.Structure):
     ]
 
 
+class RenderOptions(ctypes.Structure):
+    """densify_render_options."""
+
+    _fields_ = [
+        ("size", c_size),
+        ("width", ctypes.c_uint32),
+        ("height", ctypes.c_uint32),
+        ("view", ctypes.c_uint32),
+        ("azimuth", ctypes.c_double),
+        ("elevation", ctypes.c_double),
+        ("up", ctypes.c_uint32),
+        ("shading", ctypes.c_uint32),
+        ("wireframe", ctypes.c_uint32),
+        ("transparent", ctypes.c_uint32),
+        ("samples", ctypes.c_uint32),
+    ]
+
+
 class MetroResult(ctypes.Structure):
     """densify_metro_result."""
 
@@ -296,6 +314,9 @@ _sig("densify_simplified_origin", st, vp, ctypes.c_uint32, ctypes.POINTER(c_u32_
 _sig("densify_simplified_free", None, vp)
 _sig("densify_metro_options_default", MetroOptions)
 _sig("densify_metro", st, vp, vp, ctypes.POINTER(MetroOptions), ctypes.POINTER(MetroResult))
+_sig("densify_render_options_default", RenderOptions)
+_sig("densify_render_buffer_size", st, ctypes.POINTER(RenderOptions), ctypes.POINTER(c_size))
+_sig("densify_render_rgba", st, vp, ctypes.POINTER(RenderOptions), ctypes.c_void_p, c_size)
 _sig("densify_lod_options_default", LodOptions)
 _sig("densify_lod_build", st, vp, ctypes.POINTER(LodOptions), ctypes.POINTER(vp))
 _sig("densify_lod_set_level_count", c_size, vp)

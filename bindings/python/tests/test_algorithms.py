@@ -28,6 +28,7 @@ def test_struct_sizes_match_the_library():
         (_lib.lib.densify_detect_options_default, _lib.DetectOptions),
         (_lib.lib.densify_simplify_options_default, _lib.SimplifyOptions),
         (_lib.lib.densify_metro_options_default, _lib.MetroOptions),
+        (_lib.lib.densify_render_options_default, _lib.RenderOptions),
     ]:
         assert default().size == ctypes.sizeof(struct)
 
@@ -127,3 +128,21 @@ def test_lod_set_with_given_counts(tmp_path):
     with pytest.raises(densify.DensifyError) as e:
         densify.build_lods(m, face_counts=[2000, 3000], nodes=30)
     assert e.value.status == "DENSIFY_ERROR_INVALID_ARGUMENT"
+
+
+def test_render_gives_an_rgba_array_and_refuses_bad_options():
+    m = densify.Mesh.load(SPOT)
+    img = densify.render(m, 64, 48, view="iso", wireframe=True)
+    assert img.shape == (48, 64, 4) and img.dtype == np.uint8
+    assert (img[..., 3] == 255).all()
+    assert not (img[24, 32, :3] == img[0, 0, :3]).all()  # the cow, not background
+    np.testing.assert_array_equal(img, densify.render(m, 64, 48, view="iso", wireframe=True))
+    clear = densify.render(m, 64, 48, azimuth=30, elevation=10, transparent=True, flat=True)
+    assert clear[0, 0, 3] == 0 and clear[24, 32, 3] == 255
+    with pytest.raises(densify.DensifyError) as e:
+        densify.render(m, 0, 10)
+    assert e.value.status == "DENSIFY_ERROR_INVALID_ARGUMENT" and "0x10" in e.value.message
+    with pytest.raises(densify.DensifyError):
+        densify.render(m, 10, 10, elevation=100)
+    with pytest.raises(ValueError):
+        densify.render(m, view="diagonal")

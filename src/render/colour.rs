@@ -245,7 +245,7 @@ impl ColourBar {
 }
 
 fn label_size(h: u32) -> f32 {
-    (h as f32 / 32.0).clamp(9.0, 40.0)
+    (h as f32 / 26.0).clamp(10.0, 40.0)
 }
 
 fn bar_width(h: u32) -> f32 {

@@ -9,7 +9,7 @@
 //! 2. Rasterise: a visibility buffer of `samples × samples` samples per pixel holding
 //!    the nearest depth and face id ([`raster`], exact integer edge functions).
 //! 3. Resolve: every pixel shades each face covering some of its samples once, weights
-//!    it by its coverage, and blends the background in ([`resolve`], lighting in
+//!    it by its coverage, and blends the background in (`resolve.rs`, lighting in
 //!    [`shade`]); scalar fields and face tints change the albedo; the wireframe is
 //!    the distance to the face's edges.
 //! 4. Draw points (depth-tested) and the colour bar ([`overlay`], [`colour`]).

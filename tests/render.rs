@@ -348,6 +348,11 @@ fn bad_requests_are_clear_errors() {
     assert!(err(small(0, 10)).contains("size 0x10"));
     assert!(err(small(20000, 10)).contains("out of range"));
     assert!(err(RenderOptions {
+        samples: 4,
+        ..small(16384, 16384)
+    })
+    .contains("million samples"));
+    assert!(err(RenderOptions {
         view: View::Orbit {
             azimuth: 10.0,
             elevation: -95.0

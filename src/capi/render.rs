@@ -156,7 +156,7 @@ fn to_options(o: &densify_render_options) -> FfiResult<RenderOptions> {
             o.samples
         )));
     }
-    Ok(RenderOptions {
+    let opts = RenderOptions {
         width: o.width,
         height: o.height,
         view,
@@ -170,7 +170,9 @@ fn to_options(o: &densify_render_options) -> FfiResult<RenderOptions> {
         },
         samples: o.samples,
         ..RenderOptions::default()
-    })
+    };
+    opts.check()?;
+    Ok(opts)
 }
 
 /// Bytes of the RGBA buffer `densify_render_rgba` fills for `options` (NULL: the

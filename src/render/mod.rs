@@ -125,6 +125,10 @@ impl Default for RenderOptions {
     }
 }
 
+/// Most coverage samples one picture may take (width × height × samples²): 2^27,
+/// a visibility buffer of 1 GiB.
+pub const MAX_SAMPLES: u64 = 1 << 27;
+
 /// Default samples per pixel along each axis: 3 × 3 = 9 coverage samples
 /// (BENCHMARKS.md compares 2, 3 and 4).
 pub const DEFAULT_SAMPLES: u32 = 3;
@@ -145,12 +149,25 @@ pub fn parse_size(s: &str) -> Result<(u32, u32)> {
 }
 
 impl RenderOptions {
-    fn check(&self) -> Result<()> {
+    /// Checks the options: the size, the sample count and the total number of
+    /// samples, the view's angles, a given camera's size.
+    pub fn check(&self) -> Result<()> {
         image::check_size(self.width, self.height)?;
         if !(1..=4).contains(&self.samples) {
             return Err(Error::input(format!(
                 "samples per pixel axis is {}; use 1 to 4",
                 self.samples
+            )));
+        }
+        let total = self.width as u64 * self.height as u64 * (self.samples as u64).pow(2);
+        if total > MAX_SAMPLES {
+            return Err(Error::input(format!(
+                "{}x{} at {s}x{s} samples per pixel takes {} million samples, more than the {} million allowed; lower the size or the samples",
+                self.width,
+                self.height,
+                total / 1_000_000,
+                MAX_SAMPLES / 1_000_000,
+                s = self.samples
             )));
         }
         if let Some(c) = &self.camera {

@@ -803,6 +803,10 @@ static void test_render(void) {
     bad.width = 20000;
     CHECK_FAIL(densify_render_buffer_size(&bad, &need), DENSIFY_ERROR_INVALID_ARGUMENT, "out of range");
     bad = o;
+    bad.width = 16384;
+    bad.height = 16384;
+    CHECK_FAIL(densify_render_buffer_size(&bad, &need), DENSIFY_ERROR_INVALID_ARGUMENT, "million samples");
+    bad = o;
     bad.size = 3;
     CHECK_FAIL(densify_render_rgba(m, &bad, px, n), DENSIFY_ERROR_STRUCT_SIZE, "size");
     bad.size = sizeof bad + 8;

@@ -266,11 +266,6 @@ typedef enum densify_view {
 } densify_view;
 
 /**
- * The model's up direction: an axis with a sign.
- */
-typedef struct Up Up;
-
-/**
  * The interest points found by `densify_detect`.
  */
 typedef struct densify_detection densify_detection;

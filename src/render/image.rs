@@ -69,15 +69,17 @@ impl Image {
         if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 || alpha <= 0.0 {
             return;
         }
+        // Straight-alpha "over": the colours weighted by their alphas.
         let a = alpha.min(1.0);
         let i = (y as usize * self.width as usize + x as usize) * 4;
         let t = tables();
+        let under_a = self.pixels[i + 3] as f32 / 255.0;
+        let out_a = a + under_a * (1.0 - a);
         for (k, c) in colour.iter().enumerate() {
             let under = t.to_linear[self.pixels[i + k] as usize];
-            self.pixels[i + k] = encode_channel(under + (c - under) * a);
+            self.pixels[i + k] = encode_channel((c * a + under * under_a * (1.0 - a)) / out_a);
         }
-        let under_a = self.pixels[i + 3] as f32 / 255.0;
-        self.pixels[i + 3] = ((under_a + (1.0 - under_a) * a) * 255.0 + 0.5) as u8;
+        self.pixels[i + 3] = (out_a * 255.0 + 0.5) as u8;
     }
 
     /// Fills the axis-aligned rectangle `[x0, x1) × [y0, y1)` (pixel units, fractional
@@ -305,6 +307,19 @@ mod tests {
         assert_eq!(img.pixel(3, 0), [0, 0, 255, 255]);
         let half = img.pixel(2, 0);
         assert!(half[2] > 0x80 && half[0] < 0x80, "{half:?}");
+    }
+
+    #[test]
+    fn blending_over_transparent_keeps_the_colour_and_adds_alpha() {
+        let mut img = Image {
+            width: 1,
+            height: 1,
+            pixels: vec![0; 4],
+        };
+        img.blend(0, 0, [1.0, 0.0, 0.0], 0.5);
+        assert_eq!(img.pixel(0, 0), [255, 0, 0, 128]);
+        img.blend(0, 0, [0.0, 0.0, 1.0], 1.0);
+        assert_eq!(img.pixel(0, 0), [0, 0, 255, 255]);
     }
 
     #[test]

@@ -17,6 +17,8 @@
 //!   error of LOD sets where people look.
 //! - [`learn`]: the small network, L-BFGS and seeded generator that the face-count
 //!   predictor and the learned interest-point scorer share.
+//! - [`render`]: pictures without a GPU (software rasteriser, overlays, contact
+//!   sheets, heat maps); uses `mesh` and `metro`, and no core module uses it.
 //! - [`sample`]: the embedded sample mesh (the Stanford Bunny).
 //! - [`simplify`]: quadric edge collapse to a face budget with a frozen face set.
 #![deny(unsafe_code)]
@@ -32,6 +34,7 @@ pub mod learn;
 pub mod lod;
 pub mod mesh;
 pub mod metro;
+pub mod render;
 pub mod sample;
 pub mod simplify;
 

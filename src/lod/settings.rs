@@ -63,6 +63,9 @@ pub struct LodSettings {
     /// vertex, edge points and face lattices).
     #[arg(long, default_value = "uniform", value_parser = parse_sampling)]
     pub metro_sampling: MetroSampling,
+    /// Also write a contact sheet of the levels, NAME_preview.png, beside them.
+    #[arg(long)]
+    pub preview: bool,
     /// How the surface around the interest points is kept: `freeze` (the n-ring faces
     /// come out bit-identical: the paper's method), `weight` (importance-weighted
     /// quadrics around them) or `none` (plain quadric simplification).
@@ -95,6 +98,7 @@ impl Default for LodSettings {
             nodes: NgOptions::default().nodes,
             metro_samples: builder::DEFAULT_METRO_SAMPLES,
             metro_sampling: MetroSampling::Uniform,
+            preview: false,
             preserve: "freeze".into(),
             weight_radius: 0.05,
             weight_strength: 10.0,
@@ -217,6 +221,7 @@ impl LodSettings {
             "metro_samples": self.metro_samples,
             "metro_sampling": self.metro_sampling,
             "preserve": self.preserve_mode().ok(),
+            "preview": self.preview,
             "pixel_error": opts.pixel_error,
             "screen_height": opts.screen_height,
             "max_frozen_share": builder::MAX_FROZEN_SHARE,
@@ -323,10 +328,13 @@ pub fn build_folder(
         vertices: source.mesh.vertex_count(),
         content_hash: source.content_hash.clone(),
     };
-    let (preamble, copied) = match (&source.material_libraries, settings.format) {
+    let (preamble, mut copied) = match (&source.material_libraries, settings.format) {
         (Some((base, names)), OutputFormat::Obj) => copy_material_libraries(base, names, dir)?,
         _ => (Vec::new(), Vec::new()),
     };
+    if settings.preview {
+        copied.push(write_preview(&set, dir, name)?);
+    }
     let manifest = manifest::write_set_with(
         &set,
         dir,
@@ -340,6 +348,33 @@ pub fn build_folder(
         },
     )?;
     Ok(Written { manifest, set })
+}
+
+/// Writes the contact sheet of the levels as `NAME_preview.png` into `dir` (before
+/// the manifest, which then lists it) and returns its file name.
+fn write_preview(set: &LodSet, dir: &Path, name: &str) -> Result<String> {
+    let levels: Vec<&Mesh> = set.levels.iter().map(|l| &l.result.mesh).collect();
+    let errors: Vec<f64> = set
+        .levels
+        .iter()
+        .map(|l| l.error.relative.forward.mean)
+        .collect();
+    let opts = crate::render::SheetOptions {
+        render: crate::render::RenderOptions {
+            width: 0,
+            height: 0,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let img = crate::render::lod_preview(&levels, &errors, &opts)?;
+    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let file = format!("{name}_preview.png");
+    img.write_png(&dir.join(&file))?;
+    Ok(file)
 }
 
 /// Copies the material libraries `names` (relative to `base`) and the texture files

@@ -1,5 +1,6 @@
 //! `densify lod [MESH] [-o DIR] [--format glb|gltf|obj] [--levels K] [--faces a,b,c,d]
-//! [--ring n | n0,n1,…]`: build an LOD set and write it with its manifest.
+//! [--ring n | n0,n1,…] [--preview]`: build an LOD set and write it with its manifest
+//! (and, with `--preview`, a contact sheet of the levels).
 
 use densify::lod::builder::Stage;
 use densify::lod::settings::{build_folder, LodSettings, SourceMesh};

@@ -9,6 +9,7 @@ mod info;
 mod ipbench;
 mod lod;
 mod metro;
+mod render;
 mod roi;
 mod simplify;
 mod train;
@@ -41,6 +42,8 @@ enum Command {
     /// Error of LOD sets where people look (the benchmark's marked regions) against
     /// plain quadric simplification at the same face counts.
     Roi(roi::Args),
+    /// Render a mesh (or a contact sheet of an LOD set) to a PNG, without a GPU.
+    Render(render::Args),
     /// Simplify a mesh to a face budget by quadric edge collapse, keeping the n-ring
     /// faces around given vertices unchanged.
     Simplify(simplify::Args),
@@ -66,6 +69,7 @@ fn main() -> ExitCode {
         Command::Metro(a) => metro::run(a),
         Command::Roi(a) => roi::run(a),
         Command::Simplify(a) => simplify::run(a),
+        Command::Render(a) => render::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -61,9 +61,79 @@ pub fn unit(a: V3) -> Option<V3> {
     (l > 0.0 && l.is_finite()).then(|| [a[0] / l, a[1] / l, a[2] / l])
 }
 
+/// Eigen-decomposition of a symmetric 3×3 matrix by cyclic Jacobi rotations (Golub &
+/// Van Loan, *Matrix Computations*, 4th ed., Algorithm 8.5.3): eigenvalues ascending
+/// and the matching unit eigenvectors (`vectors[i]` belongs to `values[i]`; a
+/// right-handed basis). Exact to rounding for 3×3; only the upper triangle is read.
+pub fn sym3_eigen(m: [[f64; 3]; 3]) -> ([f64; 3], [V3; 3]) {
+    let mut a = [
+        [m[0][0], m[0][1], m[0][2]],
+        [m[0][1], m[1][1], m[1][2]],
+        [m[0][2], m[1][2], m[2][2]],
+    ];
+    // Columns of v are the eigenvectors.
+    let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    for _sweep in 0..32 {
+        let off = a[0][1].abs() + a[0][2].abs() + a[1][2].abs();
+        let scale = a[0][0].abs() + a[1][1].abs() + a[2][2].abs();
+        if off == 0.0 || off <= 1e-300 || off <= 1e-18 * scale {
+            break;
+        }
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            if a[p][q] == 0.0 {
+                continue;
+            }
+            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+            let t = if theta == 0.0 { 1.0 } else { t };
+            let c = 1.0 / (t * t + 1.0).sqrt();
+            let s = t * c;
+            for row in a.iter_mut() {
+                let (akp, akq) = (row[p], row[q]);
+                row[p] = c * akp - s * akq;
+                row[q] = s * akp + c * akq;
+            }
+            let (rp, rq) = (a[p], a[q]);
+            for k in 0..3 {
+                a[p][k] = c * rp[k] - s * rq[k];
+                a[q][k] = s * rp[k] + c * rq[k];
+            }
+            for row in v.iter_mut() {
+                let (vp, vq) = (row[p], row[q]);
+                row[p] = c * vp - s * vq;
+                row[q] = s * vp + c * vq;
+            }
+        }
+    }
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|&i, &j| a[i][i].total_cmp(&a[j][j]).then(i.cmp(&j)));
+    let values = order.map(|i| a[i][i]);
+    let mut vectors = order.map(|i| [v[0][i], v[1][i], v[2][i]]);
+    vectors[2] = cross(vectors[0], vectors[1]);
+    (values, vectors)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sym3_eigen_diagonalises() {
+        let m = [[4.0, 1.0, -2.0], [1.0, 2.0, 0.5], [-2.0, 0.5, 3.0]];
+        let (l, v) = sym3_eigen(m);
+        assert!(l[0] <= l[1] && l[1] <= l[2]);
+        for i in 0..3 {
+            let mv = [0, 1, 2].map(|r| dot(m[r], v[i]));
+            for r in 0..3 {
+                assert!((mv[r] - l[i] * v[i][r]).abs() < 1e-12, "{i} {r}");
+            }
+            assert!((norm(v[i]) - 1.0).abs() < 1e-12);
+        }
+        assert!(dot(cross(v[0], v[1]), v[2]) > 0.999);
+        assert!((l.iter().sum::<f64>() - 9.0).abs() < 1e-12);
+        let (l, _) = sym3_eigen([[2.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 2.0]]);
+        assert_eq!(l, [-1.0, 2.0, 2.0]);
+    }
 
     #[test]
     fn basic_identities() {

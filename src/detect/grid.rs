@@ -171,6 +171,45 @@ impl<'a> PointGrid<'a> {
     }
 }
 
+impl PointGrid<'_> {
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.pts.len()
+    }
+
+    /// Whether the grid has no points.
+    pub fn is_empty(&self) -> bool {
+        self.pts.is_empty()
+    }
+
+    /// The points within distance `r` of `q` (squared f32 distance ≤ r², the same
+    /// distance as [`PointGrid::nearest`]) as `(squared distance, index)`, appended to
+    /// `out` (cleared first) cell by cell in a fixed order, so the result depends only
+    /// on the points, `q` and `r`.
+    pub fn within(&self, q: &[f32; 3], r: f32, out: &mut Vec<(f32, u32)>) {
+        out.clear();
+        if self.pts.is_empty() || r.is_nan() || r < 0.0 {
+            return;
+        }
+        let r2 = r * r;
+        let lo = self.cell(&[q[0] - r, q[1] - r, q[2] - r]);
+        let hi = self.cell(&[q[0] + r, q[1] + r, q[2] + r]);
+        for z in lo[2]..=hi[2] {
+            for y in lo[1]..=hi[1] {
+                let a = self.start[self.cell_index([lo[0], y, z])] as usize;
+                let b = self.start[self.cell_index([hi[0], y, z]) + 1] as usize;
+                // Cells along x are consecutive: one run of items.
+                for &i in &self.items[a..b] {
+                    let d = dist2(&self.pts[i as usize], q);
+                    if d <= r2 {
+                        out.push((d, i));
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// Squared distance in f32, summed x, y, z: every exact search here compares with it,
 /// so their ties agree.
 #[inline]
@@ -238,6 +277,22 @@ mod tests {
                 assert_eq!(g.nearest::<1>(q), brute::<1>(&pts, q));
             }
         }
+        // Ball queries against brute force.
+        let g = PointGrid::new(&pts, 2.0);
+        let mut got = Vec::new();
+        for (qi, q) in pts.iter().take(200).enumerate() {
+            let r = [0.0, 0.01, 0.1, 0.7][qi % 4];
+            g.within(q, r, &mut got);
+            let mut idx: Vec<u32> = got.iter().map(|e| e.1).collect();
+            idx.sort_unstable();
+            let want: Vec<u32> = (0..pts.len() as u32)
+                .filter(|&i| dist2(&pts[i as usize], q) <= r * r)
+                .collect();
+            assert_eq!(idx, want, "{q:?} r {r}");
+            assert!(got.iter().all(|&(d, i)| d == dist2(&pts[i as usize], q)));
+        }
+        g.within(&[100.0, 0.0, 0.0], 1.0, &mut got);
+        assert!(got.is_empty());
         let one = [[1.0, 2.0, 3.0]];
         let g = PointGrid::new(&one, 1.0);
         assert_eq!(g.nearest::<2>(&[0.0; 3]), [Some((14.0, 0)), None]);

@@ -14,7 +14,11 @@
 //! - [`graph`]: tessellation of the node map (competitive Hebbian graph, 2D Delaunay) and the
 //!   interest-node rules.
 //! - [`map`]: nearest-vertex mapping of points to the mesh.
-//! - [`grid`]: exact 1- and 2-nearest-neighbour search on a uniform grid.
+//! - [`grid`]: exact 1- and 2-nearest-neighbour search and radius queries on a uniform
+//!   grid.
+//! - [`surface`]: the shared differential-geometry blocks (normals, cotangent
+//!   Laplacian and areas, curvatures, Gaussian neighbourhood averages, geodesics,
+//!   local maxima over k-rings) in a scale- and rotation-free frame.
 
 pub mod graph;
 pub mod grid;
@@ -22,6 +26,7 @@ pub mod map;
 pub mod ng;
 pub mod random;
 pub mod sampling;
+pub mod surface;
 
 use crate::{Error, Mesh, Result};
 use serde::Serialize;

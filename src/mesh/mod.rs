@@ -25,7 +25,7 @@ pub mod shapes;
 pub mod topology;
 pub mod validate;
 
-pub use rings::{frozen_faces, vertex_rings};
+pub use rings::{frozen_faces, vertex_rings, RingWalker};
 pub use topology::Topology;
 pub use validate::{first_fatal, repair, validate, Finding, Repair, RepairLog, Report};
 

@@ -34,25 +34,106 @@ pub fn vertex_rings(
             frontier.push(w);
         }
     }
+    grow(topo, &mut frontier, max, |w, k| {
+        if depth[w as usize].is_none() {
+            depth[w as usize] = Some(k);
+            true
+        } else {
+            false
+        }
+    });
+    Ok(depth)
+}
+
+/// The breadth-first search shared by [`vertex_rings`] and [`RingWalker`]: from the
+/// vertices in `frontier` (depth 0, already marked), ring by ring up to `max`;
+/// `mark(w, k)` is asked for every neighbour w met at depth k and returns whether it
+/// is new (and is then expanded). Neighbours are visited in ascending order.
+fn grow(
+    topo: &Topology,
+    frontier: &mut Vec<u32>,
+    max: usize,
+    mut mark: impl FnMut(u32, u32) -> bool,
+) {
     let mut next = Vec::new();
     let mut nb = Vec::new();
     for k in 1..=max as u32 {
         next.clear();
-        for &v in &frontier {
+        for &v in frontier.iter() {
             topo.vertex_neighbours(v, &mut nb);
             for &w in &nb {
-                if depth[w as usize].is_none() {
-                    depth[w as usize] = Some(k);
+                if mark(w, k) {
                     next.push(w);
                 }
             }
         }
-        std::mem::swap(&mut frontier, &mut next);
+        std::mem::swap(frontier, &mut next);
         if frontier.is_empty() {
             break;
         }
     }
-    Ok(depth)
+}
+
+/// The k-ring of one vertex at a time, without touching the rest of the mesh: a
+/// visit stamp per vertex (reset only when the stamp counter wraps), so a search costs
+/// the size of the ring. One walker per thread.
+#[derive(Debug, Clone)]
+pub struct RingWalker {
+    stamp: Vec<u32>,
+    current: u32,
+    ring: Vec<u32>,
+    depth_end: Vec<usize>,
+}
+
+impl RingWalker {
+    /// A walker for a topology with `vertex_count` weld ids.
+    pub fn new(vertex_count: usize) -> RingWalker {
+        RingWalker {
+            stamp: vec![0; vertex_count],
+            current: 0,
+            ring: Vec::new(),
+            depth_end: Vec::new(),
+        }
+    }
+
+    /// The weld vertices within `k` edges of weld vertex `v`, `v` first, then ring by
+    /// ring (each ring in order of discovery). [`RingWalker::ring_ends`] tells where
+    /// each depth ends.
+    pub fn k_ring(&mut self, topo: &Topology, v: u32, k: usize) -> &[u32] {
+        self.current = self.current.wrapping_add(1);
+        if self.current == 0 {
+            self.stamp.fill(0);
+            self.current = 1;
+        }
+        let cur = self.current;
+        let (stamp, ring, ends) = (&mut self.stamp, &mut self.ring, &mut self.depth_end);
+        ring.clear();
+        ends.clear();
+        stamp[v as usize] = cur;
+        ring.push(v);
+        ends.push(1);
+        let mut frontier = vec![v];
+        grow(topo, &mut frontier, k, |w, d| {
+            if stamp[w as usize] == cur {
+                return false;
+            }
+            stamp[w as usize] = cur;
+            if ends.len() <= d as usize {
+                ends.push(ring.len());
+            }
+            ring.push(w);
+            *ends.last_mut().expect("one entry per depth") = ring.len();
+            true
+        });
+        &self.ring
+    }
+
+    /// After [`RingWalker::k_ring`]: `ring_ends()[d]` is the end of depth d in the
+    /// returned slice (entry 0 is 1, the vertex itself); fewer than k + 1 entries when
+    /// the component ended earlier.
+    pub fn ring_ends(&self) -> &[usize] {
+        &self.depth_end
+    }
 }
 
 /// The paper's n-ring face set F_n: a flag per face, true for faces with at least one
@@ -129,6 +210,31 @@ mod tests {
         // Outside R_2 only (3,0) (4,0) (4,1) (0,3) (0,4) (1,4): two faces avoid it.
         assert_eq!(count(3), 30);
         assert_eq!(count(4), 32);
+    }
+
+    #[test]
+    fn ring_walker_agrees_with_vertex_rings() {
+        let m = grid(6);
+        let t = Topology::build(&m).unwrap();
+        let mut w = RingWalker::new(t.vertex_count());
+        for v in [0u32, 7, 14, 35] {
+            for k in 0..4 {
+                let depth = vertex_rings(&t, &[], &[v], k).unwrap();
+                let mut want: Vec<u32> = (0..36).filter(|&u| depth[u as usize].is_some()).collect();
+                let ring = w.k_ring(&t, v, k).to_vec();
+                assert_eq!(ring[0], v);
+                let ends = w.ring_ends().to_vec();
+                for (d, win) in ends.windows(2).enumerate() {
+                    for &u in &ring[win[0]..win[1]] {
+                        assert_eq!(depth[u as usize], Some(d as u32 + 1), "v {v} k {k}");
+                    }
+                }
+                let mut got = ring;
+                got.sort_unstable();
+                want.sort_unstable();
+                assert_eq!(got, want, "v {v} k {k}");
+            }
+        }
     }
 
     #[test]

@@ -5,6 +5,9 @@
 //! rounded to f32 once). Level k has 20·4^k faces and 10·4^k + 2 vertices; vertex
 //! numbering is the 12 icosahedron corners, then midpoints in order of creation.
 //!
+//! `star`, `cube`, `creature`: shapes with known features for the detector tests (spike
+//! tips, corners, extremities).
+//!
 //! `subdivide`: the same 1-to-4 midpoint split of any mesh (no projection), which keeps
 //! the input vertices' indices (ground truth and frozen sets stay valid on the result).
 
@@ -71,6 +74,132 @@ pub fn icosphere(level: u32, radius: f64) -> Mesh {
         })
         .collect();
     Mesh::from_triangles(pos, f)
+}
+
+/// A star: an icosphere of `level` subdivisions and radius 1 whose twelve icosahedron
+/// corners (vertices 0..12) are pulled out into spikes of height `height`; vertices
+/// within the angle `acos(1 − width)` of a corner rise with a smooth (squared) falloff.
+/// The tips are vertices 0..12, at radius 1 + `height`.
+pub fn star(level: u32, height: f64, width: f64) -> Mesh {
+    let mut m = icosphere(level, 1.0);
+    let dirs: Vec<[f64; 3]> = m.positions[..12]
+        .iter()
+        .map(|p| p.map(|c| c as f64))
+        .collect();
+    for p in &mut m.positions {
+        let u = p.map(|c| c as f64);
+        let l = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+        let u = u.map(|c| c / l);
+        let mut r = 1.0f64;
+        for d in &dirs {
+            let c = u[0] * d[0] + u[1] * d[1] + u[2] * d[2];
+            let t = ((c - (1.0 - width)) / width).max(0.0);
+            r = r.max(1.0 + height * t * t);
+        }
+        *p = u.map(|c| (c * r) as f32);
+    }
+    m
+}
+
+/// The surface of the cube [−1, 1]³ with `n` × `n` squares (two triangles each) per
+/// side, welded along the cube's edges, faces counter-clockwise seen from outside.
+/// The corners are the vertices 0..8, corner i at ((i & 1) ? 1 : −1, (i & 2) ? 1 : −1,
+/// (i & 4) ? 1 : −1).
+pub fn cube(n: u32) -> Mesh {
+    use std::collections::HashMap;
+    let n = n.max(1) as i64;
+    let mut index: HashMap<[i64; 3], u32> = HashMap::new();
+    let mut pos: Vec<[f32; 3]> = Vec::new();
+    let mut id = |q: [i64; 3], pos: &mut Vec<[f32; 3]>| -> u32 {
+        *index.entry(q).or_insert_with(|| {
+            pos.push(q.map(|c| (2.0 * c as f64 / n as f64 - 1.0) as f32));
+            (pos.len() - 1) as u32
+        })
+    };
+    for i in 0..8i64 {
+        id(
+            [(i & 1) * n, ((i >> 1) & 1) * n, ((i >> 2) & 1) * n],
+            &mut pos,
+        );
+    }
+    let mut faces = Vec::new();
+    // Each side: the axis it is normal to, its side (0 or n), and two in-plane axes
+    // ordered so that (a × b) points outward.
+    for axis in 0..3usize {
+        for side in [0, n] {
+            let (mut a, mut b) = ((axis + 1) % 3, (axis + 2) % 3);
+            if side == 0 {
+                std::mem::swap(&mut a, &mut b);
+            }
+            for j in 0..n {
+                for i in 0..n {
+                    let at = |di: i64, dj: i64| {
+                        let mut q = [0i64; 3];
+                        q[axis] = side;
+                        q[a] = i + di;
+                        q[b] = j + dj;
+                        q
+                    };
+                    let v00 = id(at(0, 0), &mut pos);
+                    let v10 = id(at(1, 0), &mut pos);
+                    let v11 = id(at(1, 1), &mut pos);
+                    let v01 = id(at(0, 1), &mut pos);
+                    faces.push([v00, v10, v11]);
+                    faces.push([v00, v11, v01]);
+                }
+            }
+        }
+    }
+    Mesh::from_triangles(pos, faces)
+}
+
+/// A limb of [`creature`]: a direction, a length and an angular width.
+const LIMBS: [([f64; 3], f64, f64); 6] = [
+    // Four legs, unequal so that the shape has no symmetry.
+    ([0.55, -0.8, 0.35], 1.1, 0.05),
+    ([0.5, -0.85, -0.3], 1.0, 0.05),
+    ([-0.6, -0.75, 0.3], 0.95, 0.05),
+    ([-0.55, -0.8, -0.35], 1.05, 0.05),
+    // Head (forward and up) and tail (back).
+    ([0.85, 0.5, 0.0], 0.8, 0.08),
+    ([-0.95, 0.3, 0.05], 1.3, 0.03),
+];
+
+/// A generated "creature": an icosphere of `level` subdivisions displaced radially into
+/// an elongated body with four legs, a head and a tail (six extremities, no symmetry).
+/// Returns the mesh and, per extremity, the vertex farthest out along it.
+pub fn creature(level: u32) -> (Mesh, Vec<u32>) {
+    let mut m = icosphere(level, 1.0);
+    let unit = |d: [f64; 3]| {
+        let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        d.map(|c| c / l)
+    };
+    let limbs: Vec<([f64; 3], f64, f64)> = LIMBS.iter().map(|&(d, h, w)| (unit(d), h, w)).collect();
+    for p in &mut m.positions {
+        let u = unit(p.map(|c| c as f64));
+        // Body: an ellipsoid with semi-axes 1.2, 0.6, 0.5.
+        let e = (u[0] / 1.2).powi(2) + (u[1] / 0.6).powi(2) + (u[2] / 0.5).powi(2);
+        let mut r = 1.0 / e.sqrt();
+        for &(d, h, w) in &limbs {
+            let c = u[0] * d[0] + u[1] * d[1] + u[2] * d[2];
+            r += h * (-(1.0 - c) / w).exp();
+        }
+        *p = u.map(|c| (c * r) as f32);
+    }
+    let tips = limbs
+        .iter()
+        .map(|&(d, _, _)| {
+            let mut best = (f64::NEG_INFINITY, 0u32);
+            for (i, p) in m.positions.iter().enumerate() {
+                let x = p[0] as f64 * d[0] + p[1] as f64 * d[1] + p[2] as f64 * d[2];
+                if x > best.0 {
+                    best = (x, i as u32);
+                }
+            }
+            best.1
+        })
+        .collect();
+    (m, tips)
 }
 
 /// One 1-to-4 midpoint subdivision of `mesh` (positions only, faces unwelded as
@@ -145,6 +274,42 @@ mod tests {
                 assert!(n[0] * c[0] as f64 + n[1] * c[1] as f64 + n[2] * c[2] as f64 > 0.0);
             }
         }
+    }
+
+    #[test]
+    fn feature_shapes_are_closed_and_outward() {
+        let (c, tips) = creature(3);
+        for m in [star(3, 0.6, 0.1), cube(4), c] {
+            let t = Topology::build(&m).unwrap();
+            assert!(t.is_closed_manifold());
+            assert_eq!(t.genus(), Some(0));
+            // Positive volume: the faces wind outward.
+            let vol: f64 = m
+                .faces
+                .iter()
+                .map(|f| {
+                    let [a, b, c] = f.map(|v| m.positions[v as usize].map(|x| x as f64));
+                    (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+                        + a[2] * (b[0] * c[1] - b[1] * c[0]))
+                        / 6.0
+                })
+                .sum();
+            assert!(vol > 0.0);
+        }
+        let s = star(3, 0.6, 0.1);
+        for p in &s.positions[..12] {
+            let r = p.iter().map(|&c| (c as f64).powi(2)).sum::<f64>().sqrt();
+            assert!((r - 1.6).abs() < 1e-6);
+        }
+        let c = cube(3);
+        assert_eq!(c.positions.len(), 6 * 9 + 2);
+        assert_eq!(c.positions[7], [1.0, 1.0, 1.0]);
+        assert_eq!(c.positions[2], [-1.0, 1.0, -1.0]);
+        assert_eq!(tips.len(), 6);
+        let mut distinct = tips.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        assert_eq!(distinct.len(), 6);
     }
 
     #[test]

@@ -51,6 +51,12 @@ pub struct Detection {
     pub nodes: Vec<[f32; 3]>,
     /// Indices into [`Detection::nodes`] of the nodes that were marked as interesting.
     pub interest_nodes: Vec<u32>,
+    /// Per-vertex importance in [0, 1], indexed like `mesh.positions` (seam copies
+    /// carry their weld root's value, unreferenced vertices 0), for weighting a
+    /// simplification; empty when the detector has no such field (`ng`, `random`).
+    /// Mesh saliency gives its normalised saliency; other detectors their response
+    /// where it is meaningful (see each detector's docs).
+    pub field: Vec<f32>,
     /// Wall-clock seconds the detection took.
     pub seconds: f64,
     /// Seconds per stage, in order (for profiles; empty when the detector has no stages).
@@ -76,6 +82,7 @@ impl Detection {
             vertices,
             nodes: Vec::new(),
             interest_nodes: Vec::new(),
+            field: Vec::new(),
             seconds: 0.0,
             stages: Vec::new(),
         }

@@ -194,6 +194,7 @@ pub fn to_json(d: &Detection) -> serde_json::Value {
         "vertices": d.vertices,
         "nodes": d.nodes,
         "interest_nodes": d.interest_nodes,
+        "field": d.field,
         "seconds": d.seconds,
     })
 }

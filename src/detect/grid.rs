@@ -225,7 +225,7 @@ pub(crate) fn closer(a: (f32, u32), b: (f32, u32)) -> bool {
 
 #[inline]
 fn insert<const K: usize>(best: &mut [Option<(f32, u32)>; K], cand: (f32, u32)) {
-    let better = |a: (f32, u32), b: Option<(f32, u32)>| b.map_or(true, |b| closer(a, b));
+    let better = |a: (f32, u32), b: Option<(f32, u32)>| b.is_none_or(|b| closer(a, b));
     if !better(cand, best[K - 1]) {
         return;
     }

@@ -56,7 +56,7 @@ impl VertexIndex {
     /// The nearest candidate vertex of every point, in point order (`None` only when
     /// there are no candidates). Grid ties go to the lower grid index, which is the lower
     /// vertex index because the candidates are ascending.
-    fn nearest_each(&self, points: &[[f32; 3]]) -> Vec<Option<u32>> {
+    pub(crate) fn nearest_each(&self, points: &[[f32; 3]]) -> Vec<Option<u32>> {
         points
             .iter()
             .map(|p| self.grid.nearest::<1>(p)[0].map(|(_, i)| self.vertices[i as usize]))

@@ -22,17 +22,29 @@
 
 pub mod graph;
 pub mod grid;
+pub mod harris;
+pub mod hks;
 pub mod map;
+pub mod ms;
 pub mod ng;
 pub mod random;
 pub mod sampling;
+pub mod sdc;
+pub mod sift;
+pub mod sp;
 pub mod surface;
 
 use crate::{Error, Mesh, Result};
 use serde::Serialize;
 
+pub use harris::{HarrisDetector, HarrisOptions};
+pub use hks::{HksDetector, HksOptions};
+pub use ms::{MsDetector, MsOptions};
 pub use ng::{NgDetector, NgOptions};
 pub use random::RandomDetector;
+pub use sdc::{SdcDetector, SdcOptions};
+pub use sift::{SiftDetector, SiftOptions};
+pub use sp::{SpDetector, SpOptions};
 
 /// The result of running a detector on a mesh.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -98,7 +110,7 @@ pub trait Detector {
 }
 
 /// Names accepted by [`by_name`].
-pub const DETECTORS: &[&str] = &["ng", "random"];
+pub const DETECTORS: &[&str] = &["ng", "random", "ms", "sp", "3dh", "3ds", "sdc", "hks"];
 
 /// A detector from its command-line name with default options and the given seed.
 /// `random` picks `random_count` vertices (the benchmark passes the neural gas count).
@@ -112,6 +124,12 @@ pub fn by_name(name: &str, seed: u64, random_count: usize) -> Result<Box<dyn Det
             count: random_count,
             seed,
         })),
+        "ms" => Ok(Box::new(MsDetector::default())),
+        "sp" => Ok(Box::new(SpDetector::default())),
+        "3dh" => Ok(Box::new(HarrisDetector::default())),
+        "3ds" => Ok(Box::new(SiftDetector::default())),
+        "sdc" => Ok(Box::new(SdcDetector::default())),
+        "hks" => Ok(Box::new(HksDetector::default())),
         other => Err(Error::input(format!(
             "unknown detector {other:?} (known: {})",
             DETECTORS.join(", ")

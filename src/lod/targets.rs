@@ -200,7 +200,7 @@ fn knee(members: &[usize], faces: &[usize], env: &[f64]) -> Option<usize> {
         let x = ((faces[i] as f64).ln() - x0) / (x1 - x0);
         let y = (le(i) - y_lo) / (y_hi - y_lo);
         let gap = (1.0 - x) - y;
-        if best.map_or(true, |(_, g)| gap > g) {
+        if best.is_none_or(|(_, g)| gap > g) {
             best = Some((i, gap));
         }
     }

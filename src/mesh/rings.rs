@@ -34,26 +34,34 @@ pub fn vertex_rings(
             frontier.push(w);
         }
     }
-    grow(topo, &mut frontier, max, |w, k| {
-        if depth[w as usize].is_none() {
-            depth[w as usize] = Some(k);
-            true
-        } else {
-            false
-        }
-    });
+    grow(
+        topo,
+        &mut frontier,
+        max,
+        |w, k| {
+            if depth[w as usize].is_none() {
+                depth[w as usize] = Some(k);
+                true
+            } else {
+                false
+            }
+        },
+        |_| true,
+    );
     Ok(depth)
 }
 
 /// The breadth-first search shared by [`vertex_rings`] and [`RingWalker`]: from the
 /// vertices in `frontier` (depth 0, already marked), ring by ring up to `max`;
 /// `mark(w, k)` is asked for every neighbour w met at depth k and returns whether it
-/// is new (and is then expanded). Neighbours are visited in ascending order.
+/// is new (and is then expanded); after each ring, `more(ring)` says whether to go on.
+/// Neighbours are visited in ascending order.
 fn grow(
     topo: &Topology,
     frontier: &mut Vec<u32>,
     max: usize,
     mut mark: impl FnMut(u32, u32) -> bool,
+    mut more: impl FnMut(&[u32]) -> bool,
 ) {
     let mut next = Vec::new();
     let mut nb = Vec::new();
@@ -68,7 +76,7 @@ fn grow(
             }
         }
         std::mem::swap(frontier, &mut next);
-        if frontier.is_empty() {
+        if frontier.is_empty() || !more(frontier) {
             break;
         }
     }
@@ -100,6 +108,18 @@ impl RingWalker {
     /// ring (each ring in order of discovery). [`RingWalker::ring_ends`] tells where
     /// each depth ends.
     pub fn k_ring(&mut self, topo: &Topology, v: u32, k: usize) -> &[u32] {
+        self.k_ring_until(topo, v, k, |_| true)
+    }
+
+    /// [`RingWalker::k_ring`] that stops early: after each complete ring, `more(ring)`
+    /// (the vertices of that ring) says whether to add the next one.
+    pub fn k_ring_until(
+        &mut self,
+        topo: &Topology,
+        v: u32,
+        k: usize,
+        more: impl FnMut(&[u32]) -> bool,
+    ) -> &[u32] {
         self.current = self.current.wrapping_add(1);
         if self.current == 0 {
             self.stamp.fill(0);
@@ -113,18 +133,24 @@ impl RingWalker {
         ring.push(v);
         ends.push(1);
         let mut frontier = vec![v];
-        grow(topo, &mut frontier, k, |w, d| {
-            if stamp[w as usize] == cur {
-                return false;
-            }
-            stamp[w as usize] = cur;
-            if ends.len() <= d as usize {
-                ends.push(ring.len());
-            }
-            ring.push(w);
-            *ends.last_mut().expect("one entry per depth") = ring.len();
-            true
-        });
+        grow(
+            topo,
+            &mut frontier,
+            k,
+            |w, d| {
+                if stamp[w as usize] == cur {
+                    return false;
+                }
+                stamp[w as usize] = cur;
+                if ends.len() <= d as usize {
+                    ends.push(ring.len());
+                }
+                ring.push(w);
+                *ends.last_mut().expect("one entry per depth") = ring.len();
+                true
+            },
+            more,
+        );
         &self.ring
     }
 

@@ -101,8 +101,9 @@ pub fn star(level: u32, height: f64, width: f64) -> Mesh {
     m
 }
 
-/// The surface of the cube [−1, 1]³ with `n` × `n` squares (two triangles each) per
-/// side, welded along the cube's edges, faces counter-clockwise seen from outside.
+/// The surface of the cube [−1, 1]³ with `n` × `n` squares (two triangles each, the
+/// diagonals radiating from each side's centre) per side, welded along the cube's
+/// edges, faces counter-clockwise seen from outside.
 /// The corners are the vertices 0..8, corner i at ((i & 1) ? 1 : −1, (i & 2) ? 1 : −1,
 /// (i & 4) ? 1 : −1).
 pub fn cube(n: u32) -> Mesh {
@@ -144,8 +145,15 @@ pub fn cube(n: u32) -> Mesh {
                     let v10 = id(at(1, 0), &mut pos);
                     let v11 = id(at(1, 1), &mut pos);
                     let v01 = id(at(0, 1), &mut pos);
-                    faces.push([v00, v10, v11]);
-                    faces.push([v00, v11, v01]);
+                    // Diagonals radiate from the side's centre (a "union jack"), so
+                    // every corner of the cube has the same fan of six triangles.
+                    if (2 * i < n) == (2 * j < n) {
+                        faces.push([v00, v10, v11]);
+                        faces.push([v00, v11, v01]);
+                    } else {
+                        faces.push([v00, v10, v01]);
+                        faces.push([v10, v11, v01]);
+                    }
                 }
             }
         }

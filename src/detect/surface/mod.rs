@@ -12,6 +12,8 @@
 //! - [`smooth`]: Euclidean radius queries and Gaussian-weighted neighbourhood averages
 //!   G(v, σ) at several scales at once;
 //! - [`geodesic`]: Dijkstra on the edge graph, bounded by a radius;
+//! - [`spectrum`]: the lowest Laplace–Beltrami eigenpairs (sparse Cholesky and block
+//!   Lanczos in shift-invert mode);
 //! - k-rings come from [`crate::mesh::RingWalker`], and [`Surface::local_maxima`] uses
 //!   them.
 //!
@@ -28,10 +30,12 @@ pub mod curvature;
 pub mod geodesic;
 pub mod laplacian;
 pub mod smooth;
+pub mod spectrum;
 
 pub use geodesic::EdgeGraph;
 pub use laplacian::{MassKind, SparseSym};
 pub use smooth::BallIndex;
+pub use spectrum::{laplace_spectrum, Spectrum, SpectrumOptions};
 
 use super::candidate_vertices;
 use crate::geom::{cross, dist2, dvec, norm, sub};

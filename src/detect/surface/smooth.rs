@@ -63,10 +63,22 @@ impl Surface<'_> {
         weights: Option<&[f64]>,
         sigmas: &[f64],
     ) -> Vec<Vec<[f64; D]>> {
+        self.gaussian_averages_within(index, values, weights, sigmas, 2.0)
+    }
+
+    /// [`Surface::gaussian_averages`] over the ball of radius `cutoff`·σ instead of 2σ.
+    pub fn gaussian_averages_within<const D: usize>(
+        &self,
+        index: &BallIndex,
+        values: &[[f64; D]],
+        weights: Option<&[f64]>,
+        sigmas: &[f64],
+        cutoff: f64,
+    ) -> Vec<Vec<[f64; D]>> {
         let n = self.pos.len();
-        let rmax = 2.0 * sigmas.iter().cloned().fold(0.0, f64::max);
+        let rmax = cutoff * sigmas.iter().cloned().fold(0.0, f64::max);
         let inv: Vec<f64> = sigmas.iter().map(|s| -0.5 / (s * s)).collect();
-        let lim: Vec<f64> = sigmas.iter().map(|s| 4.0 * s * s).collect();
+        let lim: Vec<f64> = sigmas.iter().map(|s| (cutoff * s).powi(2)).collect();
         let per_vertex: Vec<Vec<[f64; D]>> = self
             .vertices
             .par_iter()

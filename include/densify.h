@@ -53,6 +53,31 @@ typedef enum densify_detector {
      * A seeded uniform choice of `random_count` vertices (the benchmark baseline).
      */
     DENSIFY_DETECTOR_RANDOM = 1,
+    /**
+     * Mesh saliency (Lee et al. 2005), default options; fills the detection's field.
+     */
+    DENSIFY_DETECTOR_MESH_SALIENCY = 2,
+    /**
+     * Salient points (Castellani et al. 2008), default options.
+     */
+    DENSIFY_DETECTOR_SALIENT_POINTS = 3,
+    /**
+     * Harris 3D (Sipiran & Bustos 2011), default options.
+     */
+    DENSIFY_DETECTOR_HARRIS_3D = 4,
+    /**
+     * 3D-SIFT (Godil & Wagan 2011, reconstructed), default options.
+     */
+    DENSIFY_DETECTOR_SIFT_3D = 5,
+    /**
+     * Scale-dependent corners (Novatnack & Nishino 2007, reconstructed), default
+     * options.
+     */
+    DENSIFY_DETECTOR_SCALE_DEPENDENT_CORNERS = 6,
+    /**
+     * Heat kernel signature maxima (Sun et al. 2009), default options.
+     */
+    DENSIFY_DETECTOR_HEAT_KERNEL_SIGNATURE = 7,
 } densify_detector;
 
 /**
@@ -335,6 +360,13 @@ typedef struct densify_lod_options {
      * Passed to `progress`. Default: NULL.
      */
     void *progress_user_data;
+    /**
+     * A `densify_detector` value: the interest-point detector. Default:
+     * `DENSIFY_DETECTOR_NEURAL_GAS` (with `seed` and `nodes`); the comparison
+     * detectors run with their default options, the random baseline picks 100
+     * vertices.
+     */
+    uint32_t detector;
 } densify_lod_options;
 
 /**
@@ -820,6 +852,17 @@ enum densify_status densify_detection_vertices(const struct densify_detection *d
  * `detection` must be NULL or live; `points` and `count` NULL or writable.
  */
 enum densify_status densify_detection_points(const struct densify_detection *detection, const float **points, size_t *count);
+
+/**
+ * Borrows the detection's per-vertex importance field: `*count` floats in [0, 1],
+ * one per mesh vertex (seam copies carry their weld root's value), valid until the
+ * detection is freed. `*count` is 0 for detectors without a field (neural gas,
+ * random); mesh saliency, salient points and the heat kernel signature have one.
+ *
+ * # Safety
+ * `detection` must be NULL or live; `field` and `count` NULL or writable.
+ */
+enum densify_status densify_detection_field(const struct densify_detection *detection, const float **field, size_t *count);
 
 /**
  * Number of interest points; 0 for NULL.

@@ -198,6 +198,13 @@ public:
         s.size *= 3;
         return s;
     }
+    /// Per-vertex importance in [0, 1], one per mesh vertex; empty for detectors
+    /// without a field (neural gas, random).
+    span<float> field() const {
+        span<float> s;
+        check(densify_detection_field(h_.get(), &s.data, &s.size));
+        return s;
+    }
     std::size_t size() const noexcept { return densify_detection_count(h_.get()); }
     const densify_detection *get() const noexcept { return h_.get(); }
 
@@ -210,6 +217,13 @@ inline detection detect(const mesh &m, const densify_detect_options &options = d
     densify_detection *d = nullptr;
     check(densify_detect(m.get(), &options, &d));
     return detection(d);
+}
+
+/// Runs the given detector with its default options (seed 0).
+inline detection detect(const mesh &m, densify_detector which) {
+    densify_detect_options o = densify_detect_options_default();
+    o.detector = static_cast<std::uint32_t>(which);
+    return detect(m, o);
 }
 
 /// Faces of one mesh that simplification keeps bit-identical.

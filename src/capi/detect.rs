@@ -6,7 +6,7 @@ use super::mesh::densify_mesh;
 use super::status::{guard, guard_value, Failure};
 use crate::detect::{
     graph::{InterestRule, Tessellation},
-    Detection, Detector, NgDetector, NgOptions, RandomDetector,
+    Detection, Detector, DetectorSpec, NgDetector, NgOptions, RandomDetector,
 };
 use crate::mesh::{frozen_faces, Topology};
 use crate::Mesh;
@@ -19,6 +19,33 @@ pub enum densify_detector {
     DENSIFY_DETECTOR_NEURAL_GAS = 0,
     /// A seeded uniform choice of `random_count` vertices (the benchmark baseline).
     DENSIFY_DETECTOR_RANDOM = 1,
+    /// Mesh saliency (Lee et al. 2005), default options; fills the detection's field.
+    DENSIFY_DETECTOR_MESH_SALIENCY = 2,
+    /// Salient points (Castellani et al. 2008), default options.
+    DENSIFY_DETECTOR_SALIENT_POINTS = 3,
+    /// Harris 3D (Sipiran & Bustos 2011), default options.
+    DENSIFY_DETECTOR_HARRIS_3D = 4,
+    /// 3D-SIFT (Godil & Wagan 2011, reconstructed), default options.
+    DENSIFY_DETECTOR_SIFT_3D = 5,
+    /// Scale-dependent corners (Novatnack & Nishino 2007, reconstructed), default
+    /// options.
+    DENSIFY_DETECTOR_SCALE_DEPENDENT_CORNERS = 6,
+    /// Heat kernel signature maxima (Sun et al. 2009), default options.
+    DENSIFY_DETECTOR_HEAT_KERNEL_SIGNATURE = 7,
+}
+
+/// The comparison detector of a `densify_detector` value 2..=7 (default options).
+pub(crate) fn comparison_detector(value: u32) -> Option<DetectorSpec> {
+    let name = match value {
+        2 => "ms",
+        3 => "sp",
+        4 => "3dh",
+        5 => "3ds",
+        6 => "sdc",
+        7 => "hks",
+        _ => return None,
+    };
+    DetectorSpec::from_name(name, 0, 0, None).ok()
 }
 
 /// Graph built on the trained neural gas nodes (`densify_detect_options.tessellation`).
@@ -148,9 +175,12 @@ fn detector(o: &densify_detect_options) -> super::status::FfiResult<Box<dyn Dete
                 seed: o.seed,
             }))
         }
-        d => Err(Failure::arg(format!(
-            "`detector` {d} is not a densify_detector"
-        ))),
+        d => match comparison_detector(d) {
+            Some(spec) => Ok(spec.build()),
+            None => Err(Failure::arg(format!(
+                "`detector` {d} is not a densify_detector"
+            ))),
+        },
     }
 }
 
@@ -224,6 +254,33 @@ pub unsafe extern "C" fn densify_detection_points(
         unsafe {
             ffi::write_out(points, d.points.as_ptr() as *const f32);
             ffi::write_out(count, d.points.len());
+        }
+        Ok(())
+    })
+}
+
+/// Borrows the detection's per-vertex importance field: `*count` floats in [0, 1],
+/// one per mesh vertex (seam copies carry their weld root's value), valid until the
+/// detection is freed. `*count` is 0 for detectors without a field (neural gas,
+/// random); mesh saliency, salient points and the heat kernel signature have one.
+///
+/// # Safety
+/// `detection` must be NULL or live; `field` and `count` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn densify_detection_field(
+    detection: *const densify_detection,
+    field: *mut *const f32,
+    count: *mut usize,
+) -> densify_status {
+    guard("densify_detection_field", || {
+        // SAFETY: NULL or live per the contract.
+        let d = &unsafe { ffi::borrow(detection, "detection") }?.detection;
+        ffi::check_out(field, "field")?;
+        ffi::check_out(count, "count")?;
+        // SAFETY: both checked non-NULL, writable per the contract.
+        unsafe {
+            ffi::write_out(field, d.field.as_ptr());
+            ffi::write_out(count, d.field.len());
         }
         Ok(())
     })
@@ -460,5 +517,35 @@ mod tests {
         let lib = NgDetector::new(NgOptions::default()).detect(&mesh).unwrap();
         assert_eq!(ours.params, lib.params);
         assert_eq!(ours.vertices, lib.vertices);
+    }
+
+    #[test]
+    fn every_comparison_detector_is_selectable_and_out_of_range_is_refused() {
+        let mesh = crate::mesh::shapes::star(3, 0.5, 0.1);
+        for (value, name) in [
+            (2, "ms"),
+            (3, "sp"),
+            (4, "3dh"),
+            (5, "3ds"),
+            (6, "sdc"),
+            (7, "hks"),
+        ] {
+            let o = densify_detect_options {
+                detector: value,
+                ..densify_detect_options_default()
+            };
+            let d = detector(&o).unwrap().detect(&mesh).unwrap();
+            assert_eq!(d.detector, name);
+            let lib = crate::detect::by_name(name, 0, 0)
+                .unwrap()
+                .detect(&mesh)
+                .unwrap();
+            assert_eq!(d.vertices, lib.vertices);
+        }
+        let o = densify_detect_options {
+            detector: 8,
+            ..densify_detect_options_default()
+        };
+        assert!(detector(&o).is_err());
     }
 }

@@ -1,11 +1,11 @@
 //! LOD set building and per-level access.
 
-use super::detect::densify_detection;
+use super::detect::{comparison_detector, densify_detection};
 use super::ffi::{self, Versioned};
 use super::mesh::densify_mesh;
 use super::status::{guard, guard_value, Failure};
 use super::{densify_progress_fn, densify_status, Progress};
-use crate::detect::{Detection, NgOptions};
+use crate::detect::{Detection, DetectorSpec, NgOptions};
 use crate::lod::builder::{build, LodOptions, LodSet, Stage};
 use crate::lod::export::{write_gltf, GltfContainer};
 use crate::lod::predictor::Predictor;
@@ -45,6 +45,11 @@ pub struct densify_lod_options {
     pub progress: densify_progress_fn,
     /// Passed to `progress`. Default: NULL.
     pub progress_user_data: *mut c_void,
+    /// A `densify_detector` value: the interest-point detector. Default:
+    /// `DENSIFY_DETECTOR_NEURAL_GAS` (with `seed` and `nodes`); the comparison
+    /// detectors run with their default options, the random baseline picks 100
+    /// vertices.
+    pub detector: u32,
 }
 
 // SAFETY: repr(C), `size: usize` first; integers, doubles, a C bool, pointers and a
@@ -67,7 +72,26 @@ unsafe impl Versioned for densify_lod_options {
             screen_height: d.screen_height,
             progress: None,
             progress_user_data: std::ptr::null_mut(),
+            detector: 0,
         }
+    }
+}
+
+/// The detector of `densify_lod_options.detector`.
+fn lod_detector(o: &densify_lod_options) -> super::status::FfiResult<DetectorSpec> {
+    match o.detector {
+        0 => Ok(NgOptions {
+            seed: o.seed,
+            nodes: o.nodes,
+            ..NgOptions::default()
+        }
+        .into()),
+        1 => Ok(DetectorSpec::Random {
+            count: 100,
+            seed: o.seed,
+        }),
+        d => comparison_detector(d)
+            .ok_or_else(|| Failure::arg(format!("`detector` {d} is not a densify_detector"))),
     }
 }
 
@@ -200,11 +224,7 @@ pub unsafe extern "C" fn densify_lod_build(
             levels: faces.as_ref().map_or(o.level_count, Vec::len),
             faces,
             rings: (o.rings > 0).then(|| vec![o.rings as usize]),
-            detector: NgOptions {
-                seed: o.seed,
-                nodes: o.nodes,
-                ..NgOptions::default()
-            },
+            detector: lod_detector(&o)?,
             simplify: SimplifyOptions {
                 freeze: if o.strict_freeze {
                     FreezeMode::Strict

@@ -10,6 +10,10 @@
 //! - [`ng`]: neural gas on a sparse cloud, density test on the tessellated node map
 //!   (Cretu/Payeur), the default detector.
 //! - [`random`]: a seeded uniform choice of vertices, the baseline of the benchmark.
+//! - the comparison detectors of the paper's §IV, one file each: [`ms`] (mesh
+//!   saliency), [`sp`] (salient points), [`harris`] (Harris 3D, `3dh`), [`sift`]
+//!   (3D-SIFT, `3ds`), [`sdc`] (scale-dependent corners), [`hks`] (heat kernel
+//!   signature maxima).
 //! - [`sampling`]: sparse clouds (U1, U2) and dense deterministic surface samples.
 //! - [`graph`]: tessellation of the node map (competitive Hebbian graph, 2D Delaunay) and the
 //!   interest-node rules.
@@ -109,32 +113,139 @@ pub trait Detector {
     fn detect(&self, mesh: &Mesh) -> Result<Detection>;
 }
 
-/// Names accepted by [`by_name`].
+/// Names accepted by [`by_name`] and [`DetectorSpec::from_name`].
 pub const DETECTORS: &[&str] = &["ng", "random", "ms", "sp", "3dh", "3ds", "sdc", "hks"];
+
+/// A detector and its options, as a value (for the LOD builder, the command line and
+/// the C ABI). [`DetectorSpec::build`] makes the detector.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DetectorSpec {
+    /// The neural gas (the default).
+    Ng(NgOptions),
+    /// `count` seeded random vertices.
+    Random {
+        /// How many vertices.
+        count: usize,
+        /// Seed of the choice.
+        seed: u64,
+    },
+    /// Mesh saliency.
+    Ms(MsOptions),
+    /// Salient points.
+    Sp(SpOptions),
+    /// Harris 3D.
+    Harris(HarrisOptions),
+    /// 3D-SIFT.
+    Sift(SiftOptions),
+    /// Scale-dependent corners.
+    Sdc(SdcOptions),
+    /// Heat kernel signature maxima.
+    Hks(HksOptions),
+}
+
+impl Default for DetectorSpec {
+    fn default() -> Self {
+        DetectorSpec::Ng(NgOptions::default())
+    }
+}
+
+impl From<NgOptions> for DetectorSpec {
+    fn from(o: NgOptions) -> Self {
+        DetectorSpec::Ng(o)
+    }
+}
+
+impl DetectorSpec {
+    /// The detector `name` ([`DETECTORS`]) with default options, the given seed (ng,
+    /// random) and count (random), and `options`, when given, as a JSON object of
+    /// option fields that override the defaults (unknown fields are errors).
+    pub fn from_name(
+        name: &str,
+        seed: u64,
+        random_count: usize,
+        options: Option<&serde_json::Value>,
+    ) -> Result<DetectorSpec> {
+        fn parse<T: serde::de::DeserializeOwned + Default>(
+            name: &str,
+            v: Option<&serde_json::Value>,
+        ) -> Result<T> {
+            match v {
+                None => Ok(T::default()),
+                Some(v) => serde_json::from_value(v.clone())
+                    .map_err(|e| Error::input(format!("{name} options: {e}"))),
+            }
+        }
+        Ok(match name {
+            "ng" => DetectorSpec::Ng(match options {
+                None => NgOptions {
+                    seed,
+                    ..NgOptions::default()
+                },
+                Some(_) => parse(name, options)?,
+            }),
+            "random" => {
+                if options.is_some() {
+                    return Err(Error::input(
+                        "random has no options (use its count and seed)",
+                    ));
+                }
+                DetectorSpec::Random {
+                    count: random_count,
+                    seed,
+                }
+            }
+            "ms" => DetectorSpec::Ms(parse(name, options)?),
+            "sp" => DetectorSpec::Sp(parse(name, options)?),
+            "3dh" => DetectorSpec::Harris(parse(name, options)?),
+            "3ds" => DetectorSpec::Sift(parse(name, options)?),
+            "sdc" => DetectorSpec::Sdc(parse(name, options)?),
+            "hks" => DetectorSpec::Hks(parse(name, options)?),
+            other => {
+                return Err(Error::input(format!(
+                    "unknown detector {other:?} (known: {})",
+                    DETECTORS.join(", ")
+                )))
+            }
+        })
+    }
+
+    /// The detector's command-line name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            DetectorSpec::Ng(_) => "ng",
+            DetectorSpec::Random { .. } => "random",
+            DetectorSpec::Ms(_) => "ms",
+            DetectorSpec::Sp(_) => "sp",
+            DetectorSpec::Harris(_) => "3dh",
+            DetectorSpec::Sift(_) => "3ds",
+            DetectorSpec::Sdc(_) => "sdc",
+            DetectorSpec::Hks(_) => "hks",
+        }
+    }
+
+    /// The detector.
+    pub fn build(&self) -> Box<dyn Detector + Send + Sync> {
+        match self {
+            DetectorSpec::Ng(o) => Box::new(NgDetector::new(o.clone())),
+            DetectorSpec::Random { count, seed } => Box::new(RandomDetector {
+                count: *count,
+                seed: *seed,
+            }),
+            DetectorSpec::Ms(o) => Box::new(MsDetector::new(o.clone())),
+            DetectorSpec::Sp(o) => Box::new(SpDetector::new(o.clone())),
+            DetectorSpec::Harris(o) => Box::new(HarrisDetector::new(o.clone())),
+            DetectorSpec::Sift(o) => Box::new(SiftDetector::new(o.clone())),
+            DetectorSpec::Sdc(o) => Box::new(SdcDetector::new(o.clone())),
+            DetectorSpec::Hks(o) => Box::new(HksDetector::new(o.clone())),
+        }
+    }
+}
 
 /// A detector from its command-line name with default options and the given seed.
 /// `random` picks `random_count` vertices (the benchmark passes the neural gas count).
 pub fn by_name(name: &str, seed: u64, random_count: usize) -> Result<Box<dyn Detector>> {
-    match name {
-        "ng" => Ok(Box::new(NgDetector::new(NgOptions {
-            seed,
-            ..NgOptions::default()
-        }))),
-        "random" => Ok(Box::new(RandomDetector {
-            count: random_count,
-            seed,
-        })),
-        "ms" => Ok(Box::new(MsDetector::default())),
-        "sp" => Ok(Box::new(SpDetector::default())),
-        "3dh" => Ok(Box::new(HarrisDetector::default())),
-        "3ds" => Ok(Box::new(SiftDetector::default())),
-        "sdc" => Ok(Box::new(SdcDetector::default())),
-        "hks" => Ok(Box::new(HksDetector::default())),
-        other => Err(Error::input(format!(
-            "unknown detector {other:?} (known: {})",
-            DETECTORS.join(", ")
-        ))),
-    }
+    let d = DetectorSpec::from_name(name, seed, random_count, None)?.build();
+    Ok(d)
 }
 
 /// The vertices a detector may report: referenced by a face (all vertices for a mesh

@@ -15,8 +15,11 @@
 //!    shapes whose principal moments are distinct; a cube's or a sphere's axes are
 //!    arbitrary and so is their grid's orientation).
 //! 2. A cubic grid of `resolution`³ voxels over the box with a 2-voxel margin: solid
-//!    (1 inside, by ray parity along z through every voxel column) for closed meshes,
-//!    the surface shell (voxels holding surface samples) otherwise.
+//!    (1 inside, by ray parity along z through every voxel column, plus the voxels
+//!    holding surface samples). On an open mesh a column through a hole meets the
+//!    surface an odd number of times and its last crossing is ignored, so small holes
+//!    fill approximately; the shell alone (`solid: false`) gave almost no extrema near
+//!    the surface (none on the Stanford bunny).
 //! 3. Scale space: σ₀ = 1.6 voxels, `scales_per_octave` = 3 (k = 2^{1/3}), s + 3
 //!    Gaussian images per octave by incremental separable blurs (the input counted as
 //!    blurred by 0.5), `octaves` = 3, each next octave from the image at 2σ₀,
@@ -52,8 +55,8 @@ pub struct SiftOptions {
     pub sigma0: f64,
     /// Least |DoG| of an extremum (default 0.03, Lowe).
     pub contrast: f64,
-    /// Voxelise closed meshes as solids (inside = 1); otherwise, and for open meshes,
-    /// the surface shell.
+    /// Voxelise as a solid (inside = 1, default) or as the surface shell only (whose
+    /// differences of Gaussians have few extrema near the surface).
     pub solid: bool,
 }
 
@@ -240,7 +243,7 @@ impl Detector for SiftDetector {
                 }
             }
         }
-        let closed = o.solid && surf.topo.boundary_edges.is_empty();
+        let closed = o.solid;
         let mut vol = Volume::zeros(n);
         if closed {
             // Ray parity along z through every column centre.

@@ -3,7 +3,8 @@
 //!
 //! Reference: Cretu & Payeur §III.D (levels between 1500 faces and F/2, ring size by
 //! face count); METHOD §6. Outline:
-//! 1. detect interest points once (neural gas, [`crate::detect`]);
+//! 1. detect interest points once (the neural gas by default, or any detector of
+//!    [`crate::detect`] through [`DetectorSpec`]);
 //! 2. vertex rings R_0 ⊆ R_1 ⊆ … around them once; F_n (faces touching R_{n−1}) for
 //!    every ring size is read off the same ring depths, so F_1 ⊆ F_2 ⊆ F_3;
 //! 3. face counts: given, or predicted from the mesh descriptor by a [`Predictor`];
@@ -32,7 +33,7 @@
 use super::descriptor::{self, Interest};
 use super::levels::{self, FaceRange, LevelSpec};
 use super::predictor::{FaceSource, Predictor};
-use crate::detect::{Detection, Detector, NgDetector, NgOptions};
+use crate::detect::{Detection, DetectorSpec, NgOptions};
 use crate::mesh::{vertex_rings, Topology};
 use crate::metro::{MetroOptions, MetroReport, Reference};
 use crate::simplify::{Simplified, Simplifier, SimplifyOptions};
@@ -70,8 +71,9 @@ pub struct LodOptions {
     /// Explicit ring sizes: one for all levels or one per level (default: the paper's
     /// rule).
     pub rings: Option<Vec<usize>>,
-    /// Neural gas settings (default: [`NgOptions::default`]).
-    pub detector: NgOptions,
+    /// The interest-point detector (default: the neural gas with
+    /// [`NgOptions::default`]; a `NgOptions` converts with `.into()`).
+    pub detector: DetectorSpec,
     /// Simplifier settings; the target is set per level.
     pub simplify: SimplifyOptions,
     /// Metro samples per direction (default [`DEFAULT_METRO_SAMPLES`]; `None` = Metro's
@@ -92,7 +94,7 @@ impl Default for LodOptions {
             levels: 4,
             faces: None,
             rings: None,
-            detector: NgOptions::default(),
+            detector: DetectorSpec::default(),
             simplify: SimplifyOptions::default(),
             metro_samples: Some(DEFAULT_METRO_SAMPLES),
             metro_sampling: MetroSampling::default(),
@@ -212,7 +214,7 @@ pub fn build(
     let ((detection, detect_seconds), (topo, reference)) = rayon::join(
         || {
             let td = Instant::now();
-            let d = NgDetector::new(opts.detector.clone()).detect(mesh);
+            let d = opts.detector.build().detect(mesh);
             (d, td.elapsed().as_secs_f64())
         },
         || {
@@ -252,9 +254,16 @@ pub fn build(
         Some(f) => (f.clone(), FaceSource::Given),
         None => {
             let k = levels::fitting_levels(range, opts.levels);
+            // The predictor was trained on neural gas detections: a detector without
+            // a node map is normalised by the gas's default node count.
+            let nodes = if detection.nodes.is_empty() {
+                NgOptions::default().nodes
+            } else {
+                detection.nodes.len()
+            };
             let interest = Interest {
                 vertices: &detection.vertices,
-                nodes: detection.nodes.len().max(1),
+                nodes,
             };
             let d = descriptor::describe(mesh, &topo, Some(interest))?;
             predictor.predict(&d, range, k)?

@@ -409,8 +409,8 @@ static void test_detect_and_frozen(void) {
     CHECK(o.size == sizeof o && o.detector == DENSIFY_DETECTOR_NEURAL_GAS && o.nodes == 1500);
     CHECK_FAIL(densify_detect(NULL, &o, &det), DENSIFY_ERROR_NULL_POINTER, "`mesh`");
     CHECK_FAIL(densify_detect(m, &o, NULL), DENSIFY_ERROR_NULL_POINTER, "`out`");
-    o.detector = 7;
-    CHECK_FAIL(densify_detect(m, &o, &det), DENSIFY_ERROR_INVALID_ARGUMENT, "`detector` 7");
+    o.detector = 8;
+    CHECK_FAIL(densify_detect(m, &o, &det), DENSIFY_ERROR_INVALID_ARGUMENT, "`detector` 8");
     o = densify_detect_options_default();
     o.nodes = 0;
     CHECK_FAIL(densify_detect(m, &o, &det), DENSIFY_ERROR_INVALID_ARGUMENT, "`nodes`");
@@ -443,6 +443,24 @@ static void test_detect_and_frozen(void) {
     CHECK(n == 5);
     CHECK_FAIL(densify_detection_points(NULL, &pts, &n), DENSIFY_ERROR_NULL_POINTER, "detection");
     CHECK(densify_detection_count(NULL) == 0);
+    /* The random baseline has no field. */
+    const float *field = NULL;
+    CHECK(densify_detection_field(det, &field, &n) == DENSIFY_OK && n == 0);
+    CHECK_FAIL(densify_detection_field(NULL, &field, &n), DENSIFY_ERROR_NULL_POINTER, "detection");
+    CHECK_FAIL(densify_detection_field(det, NULL, &n), DENSIFY_ERROR_NULL_POINTER, "field");
+
+    /* Mesh saliency: one field value in [0, 1] per vertex. */
+    densify_detection *ms = NULL;
+    o = densify_detect_options_default();
+    o.detector = DENSIFY_DETECTOR_MESH_SALIENCY;
+    CHECK(densify_detect(m, &o, &ms) == DENSIFY_OK);
+    CHECK(densify_detection_field(ms, &field, &n) == DENSIFY_OK);
+    size_t nv = 0;
+    CHECK(densify_mesh_vertex_count(m) > 0);
+    nv = densify_mesh_vertex_count(m);
+    CHECK(n == nv);
+    for (size_t i = 0; i < n; i++) CHECK(field[i] >= 0.0f && field[i] <= 1.0f);
+    densify_detection_free(ms);
 
     /* Neural gas with few nodes runs (and is reproducible with the same seed). */
     densify_detection *ng1 = NULL, *ng2 = NULL;
@@ -707,6 +725,10 @@ static void test_lod(const char *tmpdir) {
     o = densify_lod_options_default();
     o.level_count = 0;
     CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_INVALID_ARGUMENT, "level_count");
+    o = densify_lod_options_default();
+    CHECK(o.detector == DENSIFY_DETECTOR_NEURAL_GAS);
+    o.detector = 8;
+    CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_INVALID_ARGUMENT, "`detector` 8");
     o = densify_lod_options_default();
     o.nodes = 30;
     o.progress = cancel_always;

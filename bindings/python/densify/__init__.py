@@ -205,9 +205,14 @@ def _u32_view(ptr, n):
     return np.ctypeslib.as_array(ptr, shape=(n,)).copy()
 
 
-def detect(mesh, detector="ng", seed=0, nodes=None, epochs=None, random_count=None):
+def detect(mesh, detector="ng", seed=0, nodes=None, epochs=None, random_count=None, with_field=False):
     """Interest vertices (ascending uint32 array of file-vertex indices) found by the
-    neural gas (``"ng"``) or the random baseline (``"random"``)."""
+    neural gas (``"ng"``), the random baseline (``"random"``) or a comparison detector
+    with its default options: ``"ms"`` mesh saliency, ``"sp"`` salient points, ``"3dh"``
+    Harris 3D, ``"3ds"`` 3D-SIFT, ``"sdc"`` scale-dependent corners, ``"hks"`` heat
+    kernel signature. With ``with_field``, returns ``(vertices, field)``, the field a
+    float32 array with one importance in [0, 1] per mesh vertex (empty for ng and
+    random)."""
     if detector not in _lib.DETECTORS:
         raise ValueError("detector must be one of %s" % sorted(_lib.DETECTORS))
     o = lib.densify_detect_options_default()
@@ -225,7 +230,14 @@ def detect(mesh, detector="ng", seed=0, nodes=None, epochs=None, random_count=No
         ptr = _lib.c_u32_p()
         n = _lib.c_size()
         _check(lib.densify_detection_vertices(d, ctypes.byref(ptr), ctypes.byref(n)))
-        return _u32_view(ptr, n.value)
+        vertices = _u32_view(ptr, n.value)
+        if not with_field:
+            return vertices
+        fptr = _lib.c_float_p()
+        _check(lib.densify_detection_field(d, ctypes.byref(fptr), ctypes.byref(n)))
+        if n.value == 0:
+            return vertices, np.zeros(0, dtype=np.float32)
+        return vertices, np.ctypeslib.as_array(fptr, shape=(n.value,)).copy()
     finally:
         lib.densify_detection_free(d)
 
@@ -370,12 +382,18 @@ class LodLevel:
                 setattr(self, name, getattr(info, name))
 
 
-def build_lods(mesh, face_counts=None, levels=4, rings=0, seed=0, nodes=1500, gltf_path=None, progress=None):
+def build_lods(
+    mesh, face_counts=None, levels=4, rings=0, seed=0, nodes=1500, gltf_path=None, progress=None, detector="ng"
+):
     """Builds the LOD set (finest first): neural gas interest points, nested frozen
     rings, one simplification pass, Metro per level. ``face_counts`` (decreasing)
     or ``levels`` predicted counts; ``rings`` 0 = the paper's rule. Optionally writes
-    all levels to ``gltf_path`` (.glb/.gltf, MSFT_lod). Returns a list of LodLevel."""
+    all levels to ``gltf_path`` (.glb/.gltf, MSFT_lod). ``detector`` names the
+    interest-point detector (see ``detect``). Returns a list of LodLevel."""
+    if detector not in _lib.DETECTORS:
+        raise ValueError("detector must be one of %s" % sorted(_lib.DETECTORS))
     o = lib.densify_lod_options_default()
+    o.detector = _lib.DETECTORS[detector]
     o.level_count = levels
     o.rings = rings
     o.seed = seed

@@ -221,6 +221,7 @@ class LodOptions(ctypes.Structure):
         ("screen_height", ctypes.c_double),
         ("progress", PROGRESS_FN),
         ("progress_user_data", ctypes.c_void_p),
+        ("detector", ctypes.c_uint32),
     ]
 
 
@@ -243,7 +244,7 @@ class LodLevel(ctypes.Structure):
 
 BUFFER_POSITIONS, BUFFER_NORMALS, BUFFER_UVS = 0, 1, 2
 ORIGIN_VERTICES, ORIGIN_FACES, ORIGIN_FROZEN_FACES = 0, 1, 2
-DETECTORS = {"ng": 0, "random": 1}
+DETECTORS = {"ng": 0, "random": 1, "ms": 2, "sp": 3, "3dh": 4, "3ds": 5, "sdc": 6, "hks": 7}
 
 lib = load()
 st = ctypes.c_int
@@ -279,6 +280,7 @@ _sig("densify_detect_options_default", DetectOptions)
 _sig("densify_detect", st, vp, ctypes.POINTER(DetectOptions), ctypes.POINTER(vp))
 _sig("densify_detection_vertices", st, vp, ctypes.POINTER(c_u32_p), ctypes.POINTER(c_size))
 _sig("densify_detection_points", st, vp, ctypes.POINTER(c_float_p), ctypes.POINTER(c_size))
+_sig("densify_detection_field", st, vp, ctypes.POINTER(c_float_p), ctypes.POINTER(c_size))
 _sig("densify_detection_count", c_size, vp)
 _sig("densify_detection_free", None, vp)
 _sig("densify_frozen_from_vertices", st, vp, c_u32_p, c_size, ctypes.c_uint32, ctypes.POINTER(vp))

@@ -67,6 +67,21 @@ def test_detect_is_deterministic():
     assert len(r) == 7
 
 
+def test_comparison_detectors_and_the_saliency_field():
+    m = grid(24, bump=0.3)
+    for name in ["ms", "sp", "3dh", "3ds", "sdc", "hks"]:
+        v = densify.detect(m, detector=name)
+        assert v.dtype == np.uint32 and len(v) > 0 and np.all(np.diff(v.astype(np.int64)) > 0)
+        assert np.array_equal(v, densify.detect(m, detector=name))
+    v, f = densify.detect(m, detector="ms", with_field=True)
+    assert f.dtype == np.float32 and f.shape == (len(m.positions),)
+    assert f.min() == 0.0 and f.max() == 1.0
+    _, none = densify.detect(m, nodes=20, with_field=True)
+    assert none.size == 0
+    with pytest.raises(ValueError):
+        densify.detect(m, detector="nope")
+
+
 def test_simplify_keeps_frozen_faces_and_budget():
     m = grid(21, bump=0.1)  # 800 faces
     s = densify.simplify(m, target_faces=120, frozen_vertices=[220], rings=2)

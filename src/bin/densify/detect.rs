@@ -1,8 +1,9 @@
-//! `densify detect MESH [--detector ng] [--nodes N] [--seed S] [-o points.json] [--json]`.
+//! `densify detect MESH [--detector ng|random|ms|sp|3dh|3ds|sdc|hks] [--detector-options
+//! JSON] [--nodes N] [--seed S] [-o points.json] [--json]`.
 
 use densify::detect::graph::{InterestRule, Output, Tessellation};
 use densify::detect::sampling::SparseCloud;
-use densify::detect::{Detection, Detector, NgDetector, NgOptions, RandomDetector};
+use densify::detect::{Detection, Detector, DetectorSpec, NgDetector, NgOptions, RandomDetector};
 use densify::{Error, Result};
 use std::path::{Path, PathBuf};
 
@@ -61,6 +62,23 @@ pub struct DetectorArgs {
     /// Number of points of the random detector (default: as many as ng finds).
     #[arg(long)]
     pub count: Option<usize>,
+    /// Options of ms, sp, 3dh, 3ds, sdc or hks as a JSON object of option fields, e.g.
+    /// '{"max_points":100}' (unknown fields are errors; with several detectors, an
+    /// object per name: '{"ms":{...},"hks":{...}}').
+    #[arg(long, value_name = "JSON")]
+    pub detector_options: Option<String>,
+}
+
+/// The comparison detector `name` with options from a JSON text (see
+/// `--detector-options`).
+pub fn spec(name: &str, seed: u64, options: Option<&str>) -> Result<DetectorSpec> {
+    let v = options
+        .map(|t| {
+            serde_json::from_str::<serde_json::Value>(t)
+                .map_err(|e| Error::input(format!("--detector-options: not JSON: {e}")))
+        })
+        .transpose()?;
+    DetectorSpec::from_name(name, seed, 100, v.as_ref())
 }
 
 impl DetectorArgs {
@@ -160,10 +178,28 @@ impl DetectorArgs {
                     seed: self.seed,
                 }))
             }
-            other => Err(Error::input(format!(
-                "unknown detector {other:?} (known: {})",
-                densify::detect::DETECTORS.join(", ")
-            ))),
+            other => {
+                // One object for the one detector, or an object keyed by detector names.
+                let opts = match &self.detector_options {
+                    None => None,
+                    Some(t) => {
+                        let v: serde_json::Value = serde_json::from_str(t).map_err(|e| {
+                            Error::input(format!("--detector-options: not JSON: {e}"))
+                        })?;
+                        let keyed = v.as_object().is_some_and(|o| {
+                            !o.is_empty()
+                                && o.keys()
+                                    .all(|k| densify::detect::DETECTORS.contains(&k.as_str()))
+                        });
+                        if keyed {
+                            v.get(other).cloned()
+                        } else {
+                            Some(v)
+                        }
+                    }
+                };
+                Ok(DetectorSpec::from_name(other, self.seed, 0, opts.as_ref())?.build())
+            }
         }
     }
 }
@@ -172,7 +208,9 @@ impl DetectorArgs {
 pub struct Args {
     /// Mesh file.
     mesh: PathBuf,
-    /// Detector: ng or random.
+    /// Detector: ng (neural gas), random, ms (mesh saliency), sp (salient points), 3dh
+    /// (Harris 3D), 3ds (3D-SIFT), sdc (scale-dependent corners), hks (heat kernel
+    /// signature).
     #[arg(long, default_value = "ng")]
     detector: String,
     #[command(flatten)]
@@ -234,14 +272,24 @@ pub fn run(args: Args) -> Result<()> {
     if args.json {
         println!("{text}");
     } else {
-        println!(
-            "{}: {} interest vertices from {} of {} nodes in {:.3} s",
-            args.mesh.display(),
-            d.vertices.len(),
-            d.interest_nodes.len(),
-            d.nodes.len(),
-            d.seconds
-        );
+        if d.nodes.is_empty() {
+            println!(
+                "{}: {} interest vertices ({}) in {:.3} s",
+                args.mesh.display(),
+                d.vertices.len(),
+                d.detector,
+                d.seconds
+            );
+        } else {
+            println!(
+                "{}: {} interest vertices from {} of {} nodes in {:.3} s",
+                args.mesh.display(),
+                d.vertices.len(),
+                d.interest_nodes.len(),
+                d.nodes.len(),
+                d.seconds
+            );
+        }
         println!("  params {}", d.params);
     }
     Ok(())

@@ -10,7 +10,8 @@ use std::path::PathBuf;
 pub struct Args {
     /// Benchmark folder with models/*.off and ground_truth/{A,B}/*.txt.
     dir: PathBuf,
-    /// Detectors, comma-separated (ng, random); all run on each model in turn.
+    /// Detectors, comma-separated (ng, random, ms, sp, 3dh, 3ds, sdc, hks); all run on
+    /// each model in turn.
     #[arg(long, default_value = "ng", value_delimiter = ',')]
     detector: Vec<String>,
     /// Ground-truth set.

@@ -37,7 +37,14 @@ pub struct Args {
     /// Face-count model file (default: the embedded model).
     #[arg(long)]
     pub model: Option<PathBuf>,
-    /// Seed of the neural gas detector.
+    /// Interest-point detector: ng, ms, sp, 3dh, 3ds, sdc, hks (random: 100 vertices).
+    #[arg(long, default_value = "ng")]
+    pub detector: String,
+    /// Detector options as a JSON object of option fields, e.g. '{"epsilon":0.004}'
+    /// (see the library's options structs; unknown fields are errors).
+    #[arg(long, value_name = "JSON")]
+    pub detector_options: Option<String>,
+    /// Seed of the detector (ng, random).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Neural gas nodes.
@@ -90,10 +97,15 @@ pub fn run(args: Args) -> Result<()> {
         levels: args.levels,
         faces: args.faces.clone(),
         rings: args.ring.clone(),
-        detector: NgOptions {
-            seed: args.seed,
-            nodes: args.nodes,
-            ..NgOptions::default()
+        detector: if args.detector == "ng" && args.detector_options.is_none() {
+            NgOptions {
+                seed: args.seed,
+                nodes: args.nodes,
+                ..NgOptions::default()
+            }
+            .into()
+        } else {
+            crate::detect::spec(&args.detector, args.seed, args.detector_options.as_deref())?
         },
         metro_samples: (args.metro_samples > 0).then_some(args.metro_samples),
         metro_sampling,
@@ -133,6 +145,8 @@ pub fn run(args: Args) -> Result<()> {
         "ring": args.ring,
         "format": args.format.to_ascii_lowercase(),
         "model": args.model.as_ref().map(|p| p.display().to_string()).unwrap_or_else(|| "embedded".into()),
+        "detector": args.detector,
+        "detector_options": args.detector_options,
         "detector_seed": args.seed,
         "nodes": args.nodes,
         "metro_samples": args.metro_samples,

@@ -42,8 +42,8 @@ pub struct Args {
     /// faces around them are frozen.
     #[arg(long, value_name = "FILE", conflicts_with = "detector")]
     lock_vertices: Option<PathBuf>,
-    /// Detect the vertices of interest with this detector (`ng`, `random`) and freeze
-    /// their n-ring faces, in one go.
+    /// Detect the vertices of interest with this detector (`ng`, `random`, `ms`, `sp`,
+    /// `3dh`, `3ds`, `sdc`, `hks`) and freeze their n-ring faces, in one go.
     #[arg(long, value_name = "NAME")]
     detector: Option<String>,
     /// Seed of the detector.

@@ -7,6 +7,7 @@
 use densify::detect::{self, Detector};
 
 fn main() -> densify::Result<()> {
+    env_logger::init();
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     let mut take = |flag: &str| -> Option<String> {
         let i = args.iter().position(|a| a == flag)?;

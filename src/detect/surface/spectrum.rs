@@ -203,9 +203,12 @@ fn lanczos(
         .collect();
     let k = SparseColMat::<u32, f64>::try_new_from_triplets(n, n, &triplets)
         .map_err(|e| Error::input(format!("spectrum: sparse matrix: {e:?}")))?;
+    let t0 = std::time::Instant::now();
     let llt = k
         .sp_cholesky(Side::Lower)
         .map_err(|e| Error::input(format!("spectrum: Cholesky factorisation failed: {e:?}")))?;
+    let t_factor = t0.elapsed().as_secs_f64();
+    let (mut t_solve, mut t_orth, mut t_ritz) = (0.0, 0.0, 0.0);
     let d: Vec<f64> = p.area.iter().map(|a| a.sqrt()).collect();
     let b = opts.block.clamp(1, n);
     let max_dim = (opts.max_basis.max(2) * count + 2 * b).min(n);
@@ -228,34 +231,41 @@ fn lanczos(
     loop {
         let j0 = dim - b;
         // W = Op(Q_j) = D K⁻¹ D Q_j.
+        let ts = std::time::Instant::now();
         for c in 0..b {
             for i in 0..n {
                 block[c * n + i] = q[(j0 + c) * n + i] * d[i];
             }
         }
-        llt.solve_in_place(MatMut::from_column_major_slice_mut(&mut block, n, b));
+        // The block's columns are independent right-hand sides: two halves in parallel.
+        let half = b / 2;
+        let (left, right) = block.split_at_mut(n * half);
+        rayon::join(
+            || {
+                if half > 0 {
+                    llt.solve_in_place(MatMut::from_column_major_slice_mut(left, n, half));
+                }
+            },
+            || llt.solve_in_place(MatMut::from_column_major_slice_mut(right, n, b - half)),
+        );
         for c in 0..b {
             for i in 0..n {
                 block[c * n + i] *= d[i];
             }
         }
+        t_solve += ts.elapsed().as_secs_f64();
+        let ts = std::time::Instant::now();
         // Full re-orthogonalisation against Q_0..Q_j, twice; the coefficients are
         // column block j of T.
         let mut h = vec![0.0f64; dim * b];
         for _ in 0..2 {
             let qm = MatRef::from_column_major_slice(&q[..n * dim], n, dim);
-            let mut hp = Mat::<f64>::zeros(dim, b);
-            let w = MatRef::from_column_major_slice(&block, n, b);
-            faer::linalg::matmul::matmul(
-                hp.as_mut(),
-                Accum::Replace,
-                qm.transpose(),
-                w,
-                1.0,
-                Par::Seq,
+            let hp = qt_w(qm, MatRef::from_column_major_slice(&block, n, b));
+            sub_qh(
+                qm,
+                MatMut::from_column_major_slice_mut(&mut block, n, b),
+                hp.as_ref(),
             );
-            let mut wm = MatMut::from_column_major_slice_mut(&mut block, n, b);
-            faer::linalg::matmul::matmul(wm.as_mut(), Accum::Add, qm, hp.as_ref(), -1.0, Par::Seq);
             for c in 0..b {
                 for r in 0..dim {
                     h[c * dim + r] += hp[(r, c)];
@@ -277,8 +287,11 @@ fn lanczos(
             let mut tmp = block.clone();
             orthonormalise(&q, dim, n, &mut tmp, b, &mut last_r, &mut rng);
         }
+        t_orth += ts.elapsed().as_secs_f64();
         if dim >= first_check && ((dim - first_check) / b) % 2 == 0 || full {
+            let ts = std::time::Instant::now();
             let (vals, s, ok) = ritz(&t, max_dim, dim, b, &last_r, count, opts.tolerance);
+            t_ritz += ts.elapsed().as_secs_f64();
             if ok || full {
                 result = Some((vals, s, ok));
             }
@@ -292,6 +305,10 @@ fn lanczos(
             if !ok {
                 log::warn!("spectrum: {count} eigenpairs not all converged with a basis of {dim}");
             }
+            log::debug!(
+                "spectrum: n {n}, basis {dim}, factor {t_factor:.3} s, solves {t_solve:.3} s, \
+                 orthogonalisation {t_orth:.3} s, Rayleigh-Ritz {t_ritz:.3} s"
+            );
             return Ok((vals, y, dim, ok));
         }
         // (T's block above the diagonal, Q_jᵀ Op Q_{j+1}, comes with the next block's
@@ -299,6 +316,42 @@ fn lanczos(
         q[dim * n..(dim + b) * n].copy_from_slice(&block);
         dim += b;
     }
+}
+
+/// Rows per task of the parallel products (a fixed split of the rows, so the sums
+/// do not depend on the thread count).
+const ROWS: usize = 4096;
+
+/// Qᵀ W, the rows split in halves recursively and the partial products added in a
+/// fixed order.
+fn qt_w(q: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Mat<f64> {
+    if q.nrows() <= ROWS {
+        let mut h = Mat::<f64>::zeros(q.ncols(), w.ncols());
+        faer::linalg::matmul::matmul(h.as_mut(), Accum::Replace, q.transpose(), w, 1.0, Par::Seq);
+        return h;
+    }
+    let mid = q.nrows() / 2;
+    let (qa, qb) = q.split_at_row(mid);
+    let (wa, wb) = w.split_at_row(mid);
+    let (mut a, b) = rayon::join(|| qt_w(qa, wa), || qt_w(qb, wb));
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            a[(i, j)] += b[(i, j)];
+        }
+    }
+    a
+}
+
+/// W −= Q H, by row blocks in parallel.
+fn sub_qh(q: MatRef<'_, f64>, w: MatMut<'_, f64>, h: MatRef<'_, f64>) {
+    if q.nrows() <= ROWS {
+        faer::linalg::matmul::matmul(w, Accum::Add, q, h, -1.0, Par::Seq);
+        return;
+    }
+    let mid = q.nrows() / 2;
+    let (qa, qb) = q.split_at_row(mid);
+    let (wa, wb) = w.split_at_row_mut(mid);
+    rayon::join(|| sub_qh(qa, wa, h), || sub_qh(qb, wb, h));
 }
 
 /// Orthonormalises the `b` columns of `block` against the first `dim` columns of `q`

@@ -197,3 +197,65 @@ fn simplify_with_detector_freezes_the_detected_ring() {
     assert!(!bad.exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn comparison_detectors_from_the_command_line() {
+    let d = tmp("comparison");
+    let mesh = d.join("field.off");
+    write_field(&mesh);
+    let m = mesh.to_str().unwrap();
+    for name in ["ms", "sp", "3dh", "3ds", "sdc", "hks"] {
+        let r = bin()
+            .args(["detect", m, "--detector", name, "--json"])
+            .output()
+            .unwrap();
+        assert!(
+            r.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+        assert_eq!(v["detector"], name);
+        // 3ds voxelises a solid: an open height field encloses none, so it may
+        // report nothing there.
+        assert!(
+            name == "3ds" || !v["vertices"].as_array().unwrap().is_empty(),
+            "{name}"
+        );
+    }
+    // Mesh saliency's field: one value per vertex, in [0, 1].
+    let r = bin()
+        .args([
+            "detect",
+            m,
+            "--detector",
+            "ms",
+            "--detector-options",
+            r#"{"max_points":3}"#,
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert!(v["vertices"].as_array().unwrap().len() <= 3);
+    let field = v["field"].as_array().unwrap();
+    assert_eq!(field.len(), 400);
+    assert!(field
+        .iter()
+        .all(|x| (0.0..=1.0).contains(&x.as_f64().unwrap())));
+    // Unknown option fields and unknown detectors are clear errors.
+    for args in [
+        vec!["--detector", "ms", "--detector-options", r#"{"bogus":1}"#],
+        vec!["--detector", "ms", "--detector-options", "{not json"],
+        vec!["--detector", "nope"],
+    ] {
+        let r = bin().arg("detect").arg(m).args(&args).output().unwrap();
+        assert_eq!(r.status.code(), Some(1), "{args:?}");
+        let e = String::from_utf8_lossy(&r.stderr);
+        assert!(
+            e.contains("bogus") || e.contains("JSON") || e.contains("unknown detector"),
+            "{e}"
+        );
+    }
+}

@@ -82,7 +82,8 @@ fn options(faces: Option<Vec<usize>>) -> LodOptions {
             nodes: 300,
             seed: 5,
             ..NgOptions::default()
-        },
+        }
+        .into(),
         metro_samples: Some(20_000),
         ..LodOptions::default()
     }
@@ -341,6 +342,23 @@ fn small_inputs_get_a_smaller_chain() {
         "{f:?}"
     );
     assert_frozen_intact(&mesh, &set);
+}
+
+#[test]
+fn any_detector_drives_the_chain() {
+    // The comparison detectors plug into the builder like the neural gas: the set's
+    // detection is theirs and its interest faces stay intact in every level.
+    let mesh = torus(40, 20);
+    for name in ["ms", "3dh"] {
+        let o = LodOptions {
+            detector: densify::detect::DetectorSpec::from_name(name, 0, 0, None).unwrap(),
+            ..options(Some(vec![700, 400]))
+        };
+        let set = build(&mesh, &o, &Predictor::Midpoints, &mut |_| true).unwrap();
+        assert_eq!(set.detection.detector, name);
+        assert!(!set.detection.vertices.is_empty());
+        assert_frozen_intact(&mesh, &set);
+    }
 }
 
 #[test]

@@ -71,7 +71,9 @@ def test_comparison_detectors_and_the_saliency_field():
     m = grid(24, bump=0.3)
     for name in ["ms", "sp", "3dh", "3ds", "sdc", "hks"]:
         v = densify.detect(m, detector=name)
-        assert v.dtype == np.uint32 and len(v) > 0 and np.all(np.diff(v.astype(np.int64)) > 0)
+        # 3ds voxelises a solid: the open height field encloses none.
+        assert v.dtype == np.uint32 and (len(v) > 0 or name == "3ds")
+        assert np.all(np.diff(v.astype(np.int64)) > 0)
         assert np.array_equal(v, densify.detect(m, detector=name))
     v, f = densify.detect(m, detector="ms", with_field=True)
     assert f.dtype == np.float32 and f.shape == (len(m.positions),)

@@ -74,13 +74,7 @@ pub fn names() -> Vec<String> {
             out.push(format!("{f}@{r}"));
         }
     }
-    for f in [
-        "agd",
-        "centroid_distance",
-        "axis0",
-        "axis1",
-        "axis2",
-    ] {
+    for f in ["agd", "centroid_distance", "axis0", "axis1", "axis2"] {
         out.push(f.to_string());
     }
     out

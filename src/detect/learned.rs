@@ -30,6 +30,7 @@ use crate::learn::rng::SplitMix64;
 use crate::{Error, Mesh, Result};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
 /// The scorer shipped with the library.
@@ -54,9 +55,17 @@ pub struct Scorer {
 }
 
 impl Scorer {
-    /// The embedded scorer.
-    pub fn embedded() -> Result<Scorer> {
-        Scorer::from_json(EMBEDDED_SCORER)
+    /// The embedded scorer (parsed once per process).
+    pub fn embedded() -> Result<Arc<Scorer>> {
+        static PARSED: OnceLock<std::result::Result<Arc<Scorer>, String>> = OnceLock::new();
+        PARSED
+            .get_or_init(|| {
+                Scorer::from_json(EMBEDDED_SCORER)
+                    .map(Arc::new)
+                    .map_err(|e| e.to_string())
+            })
+            .clone()
+            .map_err(|e| Error::input(format!("embedded scorer: {e}")))
     }
 
     /// Parses and checks a scorer file's text.
@@ -98,6 +107,7 @@ impl Scorer {
 
 /// Settings of the learned detector.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct LearnedOptions {
     /// Least score of a point.
     pub threshold: f64,
@@ -122,17 +132,25 @@ impl Default for LearnedOptions {
 pub struct LearnedDetector {
     /// Selection settings.
     pub options: LearnedOptions,
-    /// The scorer.
-    pub scorer: Scorer,
+    /// The scorer (`None`: the embedded one).
+    pub scorer: Option<Arc<Scorer>>,
 }
 
 impl LearnedDetector {
     /// The detector with the embedded scorer.
-    pub fn new(options: LearnedOptions) -> Result<LearnedDetector> {
-        Ok(LearnedDetector {
+    pub fn embedded(options: LearnedOptions) -> LearnedDetector {
+        LearnedDetector {
             options,
-            scorer: Scorer::embedded()?,
-        })
+            scorer: None,
+        }
+    }
+
+    /// The detector with another scorer.
+    pub fn with_scorer(options: LearnedOptions, scorer: Scorer) -> LearnedDetector {
+        LearnedDetector {
+            options,
+            scorer: Some(Arc::new(scorer)),
+        }
     }
 }
 
@@ -155,7 +173,11 @@ impl Detector for LearnedDetector {
         }
         let f = features::compute(mesh)?;
         let t_features = t0.elapsed().as_secs_f64();
-        let scores = self.scorer.score(&f.rows)?;
+        let scorer = match &self.scorer {
+            Some(s) => Arc::clone(s),
+            None => Scorer::embedded()?,
+        };
+        let scores = scorer.score(&f.rows)?;
         let t_score = t0.elapsed().as_secs_f64();
         let near = features::nearest_proxy_vertex(mesh, &f.proxy);
         let field: Vec<f32> = (0..mesh.positions.len())
@@ -168,7 +190,7 @@ impl Detector for LearnedDetector {
             "spacing": o.spacing,
             "max_points": o.max_points,
             "proxy_faces": f.proxy.faces.len(),
-            "trained_on": self.scorer.trained_on.len(),
+            "trained_on": scorer.trained_on.len(),
         });
         let mut d = Detection::with_vertices("learned", params, mesh, vertices);
         d.field = field;

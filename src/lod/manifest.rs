@@ -376,10 +376,7 @@ pub fn read_set(path: &Path) -> Result<ReadSet> {
         let file = dir.join(&entry.file);
         let lower = entry.file.to_ascii_lowercase();
         if lower.ends_with(".glb") || lower.ends_with(".gltf") {
-            if gltf_cache
-                .as_ref()
-                .map_or(true, |(f, _, _)| *f != entry.file)
-            {
+            if gltf_cache.as_ref().is_none_or(|(f, _, _)| *f != entry.file) {
                 let meshes = io::read_gltf_meshes(&file)?;
                 let order = lod_mesh_order(&file)?;
                 gltf_cache = Some((entry.file.clone(), meshes, order));

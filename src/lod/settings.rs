@@ -16,14 +16,14 @@ use super::builder::{self, LodOptions, LodSet, MetroSampling, Preserve, Stage};
 use super::importance::{WeightOptions, WeightSource};
 use super::manifest::{self, content_hash, Input, Manifest, OutputFormat};
 use super::predictor::{ModelFile, Predictor};
-use crate::detect::NgOptions;
+use crate::detect::{DetectorSpec, NgOptions};
 use crate::mesh::io::write_atomic;
 use crate::{Error, Mesh, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// Detectors the LOD builder can run.
-pub const LOD_DETECTORS: &[&str] = &["ng"];
+/// Detectors the LOD builder can run: all of them.
+pub use crate::detect::DETECTORS as LOD_DETECTORS;
 
 /// Every setting of `densify lod` that changes what it writes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, clap::Args)]
@@ -45,9 +45,14 @@ pub struct LodSettings {
     /// Face-count model file (default: the embedded model).
     #[arg(long)]
     pub model: Option<PathBuf>,
-    /// Interest-point detector.
+    /// Interest-point detector: ng, learned, ms, sp, 3dh, 3ds, sdc, hks (random: 100
+    /// vertices).
     #[arg(long, default_value = "ng")]
     pub detector: String,
+    /// Detector options as a JSON object of option fields, e.g. '{"max_points":100}'
+    /// (see the library's options structs; unknown fields are errors).
+    #[arg(long, value_name = "JSON")]
+    pub detector_options: Option<String>,
     /// Seed of the neural gas detector.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -94,6 +99,7 @@ impl Default for LodSettings {
             ring: None,
             model: None,
             detector: "ng".into(),
+            detector_options: None,
             seed: 0,
             nodes: NgOptions::default().nodes,
             metro_samples: builder::DEFAULT_METRO_SAMPLES,
@@ -119,7 +125,7 @@ impl LodSettings {
     /// Checks the values a type cannot: a known detector, at least one level, face
     /// counts and rings that are not empty.
     pub fn validate(&self) -> Result<()> {
-        if !LOD_DETECTORS.contains(&self.detector.as_str()) && self.detector != "learned" {
+        if !LOD_DETECTORS.contains(&self.detector.as_str()) {
             return Err(Error::input(format!(
                 "unknown LOD detector {:?} (known: {})",
                 self.detector,
@@ -141,6 +147,28 @@ impl LodSettings {
         }
         self.preserve_mode()?;
         Ok(())
+    }
+
+    /// The detector these settings ask for: the neural gas with `seed` and `nodes`,
+    /// or the named one with `detector_options` over its defaults.
+    pub fn detector_spec(&self) -> Result<DetectorSpec> {
+        if self.detector == "ng" && self.detector_options.is_none() {
+            return Ok(NgOptions {
+                seed: self.seed,
+                nodes: self.nodes,
+                ..NgOptions::default()
+            }
+            .into());
+        }
+        let options = self
+            .detector_options
+            .as_deref()
+            .map(|t| {
+                serde_json::from_str::<serde_json::Value>(t)
+                    .map_err(|e| Error::input(format!("detector_options: not JSON: {e}")))
+            })
+            .transpose()?;
+        DetectorSpec::from_name(&self.detector, self.seed, 100, options.as_ref())
     }
 
     /// The preservation mode these settings ask for.
@@ -175,20 +203,11 @@ impl LodSettings {
     /// The builder's options.
     pub fn options(&self) -> Result<LodOptions> {
         self.validate()?;
-        if self.detector == "learned" {
-            return Err(Error::input(
-                "detector: the LOD builder does not run the learned detector yet",
-            ));
-        }
         Ok(LodOptions {
             levels: self.levels,
             faces: self.faces.clone(),
             rings: self.ring.clone(),
-            detector: NgOptions {
-                seed: self.seed,
-                nodes: self.nodes,
-                ..NgOptions::default()
-            },
+            detector: self.detector_spec()?,
             metro_samples: (self.metro_samples > 0).then_some(self.metro_samples),
             metro_sampling: self.metro_sampling,
             preserve: self.preserve_mode()?,
@@ -216,6 +235,7 @@ impl LodSettings {
             "format": self.format,
             "model": self.model.as_ref().map(|p| p.display().to_string()).unwrap_or_else(|| "embedded".into()),
             "detector": self.detector,
+            "detector_options": self.detector_options,
             "detector_seed": self.seed,
             "nodes": self.nodes,
             "metro_samples": self.metro_samples,

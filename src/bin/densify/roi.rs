@@ -3,7 +3,7 @@
 //! simplification at the same face counts.
 
 use densify::detect::learned::{LearnedDetector, LearnedOptions, Scorer};
-use densify::detect::{Detection, Detector};
+use densify::detect::{Detection, Detector, DetectorSpec};
 use densify::ipbench::roi::{self, RoiOptions};
 use densify::ipbench::Dataset;
 use densify::lod::settings::LodSettings;
@@ -35,20 +35,11 @@ pub struct Args {
     /// Use the ground-truth points as the interest points (a perfect detector).
     #[arg(long)]
     oracle: bool,
-    /// Scorer of the learned detector: a file, or a folder of `<model>.json` files
-    /// (one per model, e.g. trained without it: `train-detector --leave-one-out`).
-    /// Default: the embedded scorer.
+    /// With `--detector learned`: its scorer, a file or a folder of `<model>.json`
+    /// files (one per model, e.g. trained without it: `train-detector
+    /// --leave-one-out`). Default: the embedded scorer.
     #[arg(long)]
     scorer: Option<PathBuf>,
-    /// Learned detector: least score of a point.
-    #[arg(long, default_value_t = LearnedOptions::default().threshold)]
-    threshold: f64,
-    /// Learned detector: least spacing of points (fraction of the diagonal).
-    #[arg(long, default_value_t = LearnedOptions::default().spacing)]
-    spacing: f64,
-    /// Learned detector: most points.
-    #[arg(long, default_value_t = LearnedOptions::default().max_points)]
-    max_points: usize,
     /// The settings of the sets under test (those of `densify lod`).
     #[command(flatten)]
     settings: LodSettings,
@@ -71,35 +62,27 @@ pub fn run(args: Args) -> Result<()> {
         oracle: args.oracle,
         models: args.models.clone(),
     };
-    // The learned detector runs here (with a scorer per model when --scorer is a
-    // folder); the builder gets its detection.
-    let learned_points = args.settings.detector == "learned";
-    let mut settings = args.settings.clone();
-    if learned_points {
-        settings.detector = "ng".into();
-    }
+    // With --scorer, the learned detector runs here with that scorer (one per model
+    // when it is a folder) and the builder gets its detection.
+    let own_scorer = args.settings.detector == "learned" && args.scorer.is_some();
+    let settings = args.settings.clone();
     let lod = settings.options()?;
     let predictor = settings.predictor()?;
     let quiet = args.json;
-    let learned = LearnedOptions {
-        threshold: args.threshold,
-        spacing: args.spacing,
-        max_points: args.max_points,
+    let learned = match settings.detector_spec()? {
+        DetectorSpec::Learned(o) => o,
+        _ => LearnedOptions::default(),
     };
     let scorer = args.scorer.clone();
     let detect = move |name: &str, mesh: &densify::Mesh| -> Result<Detection> {
         let scorer = match &scorer {
-            None => Scorer::embedded()?,
             Some(p) if p.is_dir() => Scorer::read(&p.join(format!("{name}.json")))?,
             Some(p) => Scorer::read(p)?,
+            None => unreachable!("only called with a scorer"),
         };
-        LearnedDetector {
-            options: learned,
-            scorer,
-        }
-        .detect(mesh)
+        LearnedDetector::with_scorer(learned, scorer).detect(mesh)
     };
-    let detect: Option<&roi::DetectFn> = learned_points.then_some(&detect);
+    let detect: Option<&roi::DetectFn> = own_scorer.then_some(&detect);
     let report = roi::run(
         &args.dir,
         &options,

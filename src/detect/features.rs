@@ -18,45 +18,56 @@
 //!    meshes first pre-reduced by vertex clustering, as the sparse cloud of the neural
 //!    gas). So the features describe the shape rather than its tessellation, and cost
 //!    the same on any mesh size. The proxy is welded and compacted;
-//! 2. per proxy vertex: area-weighted normal and a third of its faces' area;
-//! 3. for each scale r in [`SCALES`] (fractions of the bounding-box diagonal), over
+//! 2. per proxy vertex ([`super::surface::Surface`]): area-weighted normal and a third
+//!    of its faces' area;
+//! 3. for each scale r in [`SCALES`] (fractions of the extent, in the rotation-free
+//!    frame of [`super::surface`]), over
 //!    the proxy vertices within r, with area × (1 − d²/r²)² weights (smooth, so a
 //!    vertex entering the ball changes nothing abruptly): the signed
 //!    offset from the weighted centroid along the normal and its length (÷ r), the
 //!    weighted area over a flat disc's, 1 − |mean normal|, and three ratios of the
 //!    local covariance's eigenvalues (linear, planar, spherical);
 //! 4. global: average geodesic distance to [`AGD_SEEDS`] seeded random vertices
+//!    (drawn in proportion to their area)
 //!    (edge-graph Dijkstra), normalised by its maximum; distance to
 //!    the area centroid ÷ its maximum; |coordinate| along each principal axis ÷ its
 //!    maximum.
+//!
+//! 5. the area-weighted percentile of every local feature within the model (does the
+//!    vertex stand out from the rest of its own shape), with the step of the ranking
+//!    softened to a ramp so that rounding cannot reorder near-equal values.
 //!
 //! Every feature is invariant to rotation, translation and uniform scale; the
 //! computation is deterministic (fixed partitions, sums in vertex order).
 
 use super::grid::PointGrid;
-use crate::geom::{cross, dot, norm, sub};
+use super::surface::{EdgeGraph, MassKind, Surface};
+use crate::geom::{dot, norm, sub, sym3_eigen};
 use crate::learn::rng::SplitMix64;
-use crate::mesh::Topology;
 use crate::simplify::{simplify, SimplifyOptions};
 use crate::{Error, Mesh, Result};
 use rayon::prelude::*;
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 
 /// Faces of the proxy the features are computed on.
 pub const PROXY_FACES: usize = 16_000;
 
-/// Ball radii, as fractions of the bounding-box diagonal.
+/// Ball radii, as fractions of the extent (the unit of [`super::surface`]'s
+/// normalised frame: twice the largest distance from the area centroid).
 pub const SCALES: [f64; 5] = [0.015, 0.03, 0.06, 0.12, 0.24];
 
 /// Features per scale.
 pub const PER_SCALE: usize = 7;
 
 /// Seeds of the average geodesic distance.
-pub const AGD_SEEDS: usize = 64;
+pub const AGD_SEEDS: usize = 96;
 
 /// Features per vertex.
-pub const COUNT: usize = PER_SCALE * SCALES.len() + 5;
+/// Local features over all scales.
+pub const LOCAL: usize = PER_SCALE * SCALES.len();
+
+/// Features per vertex: the local ones, the global ones, and the within-model
+/// percentile of every local one.
+pub const COUNT: usize = 2 * LOCAL + 5;
 
 /// The names of the features, in row order.
 pub fn names() -> Vec<String> {
@@ -76,6 +87,10 @@ pub fn names() -> Vec<String> {
     }
     for f in ["agd", "centroid_distance", "axis0", "axis1", "axis2"] {
         out.push(f.to_string());
+    }
+    for k in 0..LOCAL {
+        let name = format!("{}%", out[k]);
+        out.push(name);
     }
     out
 }
@@ -155,60 +170,33 @@ fn compact(mesh: &Mesh) -> Mesh {
     Mesh::from_triangles(positions, faces)
 }
 
-/// Steps 2–4 on a compact welded mesh.
+/// Steps 2–5 on a compact welded mesh.
 fn features(m: &Mesh) -> Result<Vec<[f64; COUNT]>> {
-    let n = m.positions.len();
-    let diag = m.bbox_diagonal();
-    if !(diag > 0.0 && diag.is_finite()) {
-        return Err(Error::input("the mesh has no extent"));
-    }
-    // Work in a frame centred on the box and scaled to a unit diagonal, so that f32
-    // grids and sums behave the same for any model size.
-    let (lo, hi) = m.bbox().expect("vertices exist");
-    let centre: [f64; 3] = std::array::from_fn(|k| 0.5 * (f64::from(lo[k]) + f64::from(hi[k])));
-    let pos: Vec<[f64; 3]> = m
-        .positions
-        .iter()
-        .map(|p| std::array::from_fn(|k| (f64::from(p[k]) - centre[k]) / diag))
-        .collect();
-    let mut normal = vec![[0.0; 3]; n];
-    let mut area = vec![0.0; n];
-    for f in &m.faces {
-        let [a, b, c] = f.map(|v| pos[v as usize]);
-        let nr = cross(sub(b, a), sub(c, a));
-        let ar = 0.5 * norm(nr);
-        for &v in f {
-            let v = v as usize;
-            for k in 0..3 {
-                normal[v][k] += nr[k];
-            }
-            area[v] += ar / 3.0;
-        }
-    }
-    for nv in &mut normal {
-        let l = norm(*nv);
-        if l > 0.0 {
-            *nv = nv.map(|x| x / l);
-        }
-    }
+    let surf = Surface::new(m)?;
+    let n = surf.slot_count();
+    let pos = &surf.pos;
+    let normal = surf.vertex_normals();
+    let area = surf.vertex_areas(MassKind::Barycentric);
     let total_area: f64 = area.iter().sum();
     if total_area.is_nan() || total_area <= 0.0 {
         return Err(Error::input("the mesh has no area"));
     }
-    let pts32: Vec<[f32; 3]> = pos.iter().map(|p| p.map(|x| x as f32)).collect();
+    let balls = surf.ball_index();
     let mut rows = vec![[0.0; COUNT]; n];
     for (s, &r) in SCALES.iter().enumerate() {
-        let grid = BallGrid::new(&pts32, r);
         let local: Vec<[f64; PER_SCALE]> = (0..n)
             .into_par_iter()
-            .map(|i| local_features(i, r, &pos, &normal, &area, &grid))
+            .map_init(Vec::new, |nbr, i| {
+                balls.within(pos[i], r, nbr);
+                local_features(i, r, pos, &normal, &area, nbr)
+            })
             .collect();
         for (row, l) in rows.iter_mut().zip(&local) {
             row[s * PER_SCALE..(s + 1) * PER_SCALE].copy_from_slice(l);
         }
     }
-    let g = PER_SCALE * SCALES.len();
-    let agd = average_geodesic(m, &pos, &area)?;
+    let g = LOCAL;
+    let agd = average_geodesic(&surf.graph, &area);
     let amax = agd
         .iter()
         .filter(|x| x.is_finite())
@@ -229,7 +217,7 @@ fn features(m: &Mesh) -> Result<Vec<[f64; COUNT]>> {
             }
         }
     }
-    let (_, axes) = symmetric_eigen(cov);
+    let (_, axes) = sym3_eigen(cov);
     let dist: Vec<f64> = pos.iter().map(|p| norm(sub(*p, c))).collect();
     let dmax = dist.iter().cloned().fold(0.0, f64::max).max(1e-300);
     let coord: Vec<[f64; 3]> = pos
@@ -241,6 +229,17 @@ fn features(m: &Mesh) -> Result<Vec<[f64; COUNT]>> {
         .collect();
     let cmax: [f64; 3] =
         std::array::from_fn(|k| coord.iter().map(|x| x[k]).fold(0.0, f64::max).max(1e-300));
+    // Within-model percentiles of the local features: whether a vertex stands out
+    // from the rest of its own shape.
+    for k in 0..LOCAL {
+        let values: Vec<f64> = rows.iter().map(|r| r[k]).collect();
+        for (row, p) in rows
+            .iter_mut()
+            .zip(soft_percentiles(&values, &area, RANK_SOFTNESS))
+        {
+            row[g + 5 + k] = p;
+        }
+    }
     for (i, row) in rows.iter_mut().enumerate() {
         let a = agd[i];
         row[g] = if a.is_finite() && amax > 0.0 {
@@ -256,6 +255,37 @@ fn features(m: &Mesh) -> Result<Vec<[f64; COUNT]>> {
     Ok(rows)
 }
 
+/// Half-width of the ramp that replaces the step in the percentiles, in feature
+/// units (the local features are ratios of order 0.1–1).
+const RANK_SOFTNESS: f64 = 0.02;
+
+/// Area-weighted soft percentiles: vertex v gets Σ_j a_j·ramp((x_v − x_j)/h) / Σ a,
+/// ramp rising linearly from 0 at −1 to 1 at +1. Unlike plain ranks, a nearly constant
+/// feature gives nearly constant percentiles, and values change continuously with the
+/// input (a rounding difference cannot reorder them). O(n log n): sorted values and
+/// prefix sums of a and a·x.
+fn soft_percentiles(x: &[f64], a: &[f64], h: f64) -> Vec<f64> {
+    let n = x.len();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&p, &q| x[p].total_cmp(&x[q]).then(p.cmp(&q)));
+    let xs: Vec<f64> = order.iter().map(|&i| x[i]).collect();
+    let mut ca = vec![0.0; n + 1];
+    let mut cx = vec![0.0; n + 1];
+    for (k, &i) in order.iter().enumerate() {
+        ca[k + 1] = ca[k] + a[i];
+        cx[k + 1] = cx[k] + a[i] * x[i];
+    }
+    let total = ca[n].max(1e-300);
+    x.iter()
+        .map(|&v| {
+            let lo = xs.partition_point(|&t| t <= v - h);
+            let hi = xs.partition_point(|&t| t < v + h);
+            let (wa, wx) = (ca[hi] - ca[lo], cx[hi] - cx[lo]);
+            (ca[lo] + 0.5 * wa + (v * wa - wx) / (2.0 * h)) / total
+        })
+        .collect()
+}
+
 /// Step 3 for vertex `i` at radius `r`.
 fn local_features(
     i: usize,
@@ -263,7 +293,7 @@ fn local_features(
     pos: &[[f64; 3]],
     normal: &[[f64; 3]],
     area: &[f64],
-    grid: &BallGrid,
+    nbr: &[(f32, u32)],
 ) -> [f64; PER_SCALE] {
     let p = pos[i];
     let kernel = |d2: f64| {
@@ -271,9 +301,7 @@ fn local_features(
         t * t
     };
     let (mut w, mut c, mut nb) = (0.0, [0.0; 3], [0.0; 3]);
-    let mut nbr = Vec::new();
-    grid.within(pos, p, r, &mut nbr);
-    for &j in &nbr {
+    for &(_, j) in nbr {
         let q = pos[j as usize];
         let d = sub(q, p);
         let g = area[j as usize] * kernel(dot(d, d));
@@ -288,7 +316,7 @@ fn local_features(
     }
     let c = c.map(|x| x / w);
     let mut cov = [[0.0; 3]; 3];
-    for &j in &nbr {
+    for &(_, j) in nbr {
         let q = pos[j as usize];
         let d = sub(q, p);
         let g = area[j as usize] * kernel(dot(d, d));
@@ -299,7 +327,8 @@ fn local_features(
             }
         }
     }
-    let (l, _) = symmetric_eigen(cov);
+    let (asc, _) = sym3_eigen(cov);
+    let l = [asc[2], asc[1], asc[0]].map(|x| x.max(0.0));
     // The spread of a disc of radius r is r²/6 per axis under this kernel; a floor far
     // below it keeps the ratios of a degenerate neighbourhood (one or two vertices)
     // near 0 instead of jumping between 0 and 1.
@@ -318,102 +347,49 @@ fn local_features(
     ]
 }
 
-/// Eigenvalues (descending) and unit eigenvectors of a symmetric 3×3 matrix, by
-/// cyclic Jacobi rotations.
-pub fn symmetric_eigen(mut a: [[f64; 3]; 3]) -> ([f64; 3], [[f64; 3]; 3]) {
-    let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    for _ in 0..32 {
-        let off = a[0][1].abs() + a[0][2].abs() + a[1][2].abs();
-        if off <= 1e-300 || off <= 1e-15 * (a[0][0].abs() + a[1][1].abs() + a[2][2].abs()) {
-            break;
-        }
-        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
-            if a[p][q].abs() <= 1e-300 {
-                continue;
-            }
-            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-            let t = theta.signum().max(0.0) * 2.0 - 1.0;
-            let t = t / (theta.abs() + (theta * theta + 1.0).sqrt());
-            let cs = 1.0 / (t * t + 1.0).sqrt();
-            let sn = t * cs;
-            for row in &mut a {
-                let (akp, akq) = (row[p], row[q]);
-                row[p] = cs * akp - sn * akq;
-                row[q] = sn * akp + cs * akq;
-            }
-            let (rp, rq) = (a[p], a[q]);
-            for k in 0..3 {
-                a[p][k] = cs * rp[k] - sn * rq[k];
-                a[q][k] = sn * rp[k] + cs * rq[k];
-            }
-            for row in &mut v {
-                let (vp, vq) = (row[p], row[q]);
-                row[p] = cs * vp - sn * vq;
-                row[q] = sn * vp + cs * vq;
-            }
-        }
-    }
-    let mut idx = [0usize, 1, 2];
-    idx.sort_by(|&x, &y| a[y][y].total_cmp(&a[x][x]));
-    let vals = idx.map(|k| a[k][k].max(0.0));
-    let vecs = idx.map(|k| [v[0][k], v[1][k], v[2][k]]);
-    (vals, vecs)
-}
-
 /// Step 4: the area-weighted average geodesic distance to [`AGD_SEEDS`] seed vertices
 /// over the edge graph (`INFINITY` for vertices no seed reaches).
-fn average_geodesic(m: &Mesh, pos: &[[f64; 3]], area: &[f64]) -> Result<Vec<f64>> {
-    let topo = Topology::build(m)?;
-    let n = pos.len();
-    let mut adj_start = vec![0u32; n + 1];
-    for &[a, b] in &topo.edges {
-        adj_start[a as usize + 1] += 1;
-        adj_start[b as usize + 1] += 1;
-    }
-    for i in 0..n {
-        adj_start[i + 1] += adj_start[i];
-    }
-    let mut fill = adj_start.clone();
-    let mut adj = vec![(0u32, 0.0f64); 2 * topo.edges.len()];
-    for &[a, b] in &topo.edges {
-        let l = norm(sub(pos[a as usize], pos[b as usize]));
-        adj[fill[a as usize] as usize] = (b, l);
-        fill[a as usize] += 1;
-        adj[fill[b as usize] as usize] = (a, l);
-        fill[b as usize] += 1;
-    }
+fn average_geodesic(graph: &EdgeGraph, area: &[f64]) -> Vec<f64> {
+    let n = graph.vertex_count();
     // Seeds: a seeded random choice of vertices, which depends on the vertex numbering
     // only (not on rounding, as farthest-point seeds would), so the estimate moves
     // with rotation and scaling by rounding only; then the first vertex of every
     // component no seed reached.
     let mut sum = vec![0.0; n];
     let mut wsum = vec![0.0; n];
-    let mut dist = vec![f64::INFINITY; n];
-    let mut order: Vec<u32> = (0..n as u32).collect();
+    // Area-weighted sampling without replacement (Efraimidis & Spirakis: the
+    // largest keys ln(u)/a), so the seeds spread like area, not like vertices.
     let mut rng = SplitMix64::new(0x0a6d);
-    for i in (1..n).rev() {
-        let j = (rng.next_u64() % (i as u64 + 1)) as usize;
-        order.swap(i, j);
-    }
-    let mut seeds: Vec<u32> = order.into_iter().take(AGD_SEEDS).collect();
+    let mut keyed: Vec<(f64, u32)> = (0..n as u32)
+        .map(|v| {
+            let u = rng.next_f64().max(1e-300);
+            let a = area[v as usize];
+            (if a > 0.0 { u.ln() / a } else { f64::NEG_INFINITY }, v)
+        })
+        .collect();
+    keyed.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+    let mut seeds: Vec<u32> = keyed
+        .iter()
+        .take(AGD_SEEDS)
+        .filter(|k| k.0.is_finite())
+        .map(|k| k.1)
+        .collect();
+    let mut dist = vec![f64::INFINITY; n];
     let mut k = 0;
     while k < seeds.len() {
-        let s = seeds[k] as usize;
-        dijkstra(&adj_start, &adj, s as u32, &mut dist);
-        for v in 0..n {
-            if dist[v].is_finite() {
-                sum[v] += area[s] * dist[v];
-                wsum[v] += area[s];
-            }
+        let s = seeds[k];
+        for (v, d) in graph.bounded(s, f64::INFINITY, &mut dist) {
+            sum[v as usize] += area[s as usize] * d;
+            wsum[v as usize] += area[s as usize];
         }
         k += 1;
         if k == seeds.len() {
-            if let Some(v) = (0..n).find(|&v| wsum[v] == 0.0) {
+            if let Some(v) = (0..n).find(|&v| wsum[v] == 0.0 && area[v] > 0.0) {
                 seeds.push(v as u32);
             }
         }
     }
-    Ok((0..n)
+    (0..n)
         .map(|v| {
             if wsum[v] > 0.0 {
                 sum[v] / wsum[v]
@@ -421,125 +397,7 @@ fn average_geodesic(m: &Mesh, pos: &[[f64; 3]], area: &[f64]) -> Result<Vec<f64>
                 f64::INFINITY
             }
         })
-        .collect())
-}
-
-#[derive(PartialEq)]
-struct Item(f64, u32);
-impl Eq for Item {}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
-    }
-}
-
-/// Shortest edge-path distances from `src` into `dist` (overwritten).
-fn dijkstra(start: &[u32], adj: &[(u32, f64)], src: u32, dist: &mut [f64]) {
-    dist.fill(f64::INFINITY);
-    dist[src as usize] = 0.0;
-    let mut heap = BinaryHeap::new();
-    heap.push(Item(0.0, src));
-    while let Some(Item(d, v)) = heap.pop() {
-        if d > dist[v as usize] {
-            continue;
-        }
-        for &(w, l) in &adj[start[v as usize] as usize..start[v as usize + 1] as usize] {
-            let nd = d + l;
-            if nd < dist[w as usize] {
-                dist[w as usize] = nd;
-                heap.push(Item(nd, w));
-            }
-        }
-    }
-}
-
-/// Fixed-radius neighbour lists over a point set: a uniform grid whose cells are at
-/// least the radius, so a ball visits the 27 cells around its centre.
-struct BallGrid {
-    cell: f64,
-    lo: [f64; 3],
-    dims: [usize; 3],
-    start: Vec<u32>,
-    items: Vec<u32>,
-}
-
-impl BallGrid {
-    fn new(pts: &[[f32; 3]], r: f64) -> BallGrid {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for p in pts {
-            for k in 0..3 {
-                lo[k] = lo[k].min(f64::from(p[k]));
-                hi[k] = hi[k].max(f64::from(p[k]));
-            }
-        }
-        let cell = r.max(1e-9);
-        let dims: [usize; 3] =
-            std::array::from_fn(|k| (((hi[k] - lo[k]) / cell).floor() as usize + 1).min(1 << 10));
-        let mut g = BallGrid {
-            cell,
-            lo,
-            dims,
-            start: Vec::new(),
-            items: Vec::new(),
-        };
-        let cells: Vec<usize> = pts
-            .iter()
-            .map(|p| g.index(g.coords(p.map(f64::from))))
-            .collect();
-        let total = dims[0] * dims[1] * dims[2];
-        let mut start = vec![0u32; total + 1];
-        for &c in &cells {
-            start[c + 1] += 1;
-        }
-        for i in 0..total {
-            start[i + 1] += start[i];
-        }
-        let mut fill = start.clone();
-        let mut items = vec![0u32; pts.len()];
-        for (i, &c) in cells.iter().enumerate() {
-            items[fill[c] as usize] = i as u32;
-            fill[c] += 1;
-        }
-        g.start = start;
-        g.items = items;
-        g
-    }
-
-    fn coords(&self, p: [f64; 3]) -> [usize; 3] {
-        std::array::from_fn(|k| {
-            (((p[k] - self.lo[k]) / self.cell).floor().max(0.0) as usize).min(self.dims[k] - 1)
-        })
-    }
-
-    fn index(&self, c: [usize; 3]) -> usize {
-        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
-    }
-
-    /// The points within `r` (≤ the cell size) of `p`, in grid order, into `out`.
-    fn within(&self, pos: &[[f64; 3]], p: [f64; 3], r: f64, out: &mut Vec<u32>) {
-        out.clear();
-        let c = self.coords(p);
-        let r2 = r * r;
-        for z in c[2].saturating_sub(1)..=(c[2] + 1).min(self.dims[2] - 1) {
-            for y in c[1].saturating_sub(1)..=(c[1] + 1).min(self.dims[1] - 1) {
-                for x in c[0].saturating_sub(1)..=(c[0] + 1).min(self.dims[0] - 1) {
-                    let k = self.index([x, y, z]);
-                    for &j in &self.items[self.start[k] as usize..self.start[k + 1] as usize] {
-                        let d = sub(pos[j as usize], p);
-                        if dot(d, d) <= r2 {
-                            out.push(j);
-                        }
-                    }
-                }
-            }
-        }
-    }
+        .collect()
 }
 
 /// For every vertex of `mesh`, its nearest proxy vertex.
@@ -563,38 +421,30 @@ mod tests {
     use crate::mesh::shapes::icosphere;
 
     #[test]
-    fn eigen_of_a_diagonal_and_a_rotated_matrix() {
-        let (l, v) = symmetric_eigen([[1.0, 0.0, 0.0], [0.0, 3.0, 0.0], [0.0, 0.0, 2.0]]);
-        assert_eq!(l, [3.0, 2.0, 1.0]);
-        assert!((v[0][1].abs() - 1.0).abs() < 1e-12);
-        // [[2, 1], [1, 2]] ⊕ [5]: eigenvalues 5, 3, 1.
-        let (l, v) = symmetric_eigen([[2.0, 1.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 5.0]]);
-        for (a, b) in l.iter().zip([5.0, 3.0, 1.0]) {
-            assert!((a - b).abs() < 1e-12, "{l:?}");
-        }
-        let s = 0.5f64.sqrt();
-        assert!((v[1][0].abs() - s).abs() < 1e-9 && (v[1][1].abs() - s).abs() < 1e-9);
-    }
-
-    #[test]
     fn a_sphere_is_the_same_everywhere_and_invariant_to_scale() {
         let m = icosphere(3, 1.0);
-        let f = compute(&m).unwrap();
         // 1280 faces are split once to 5120.
-        assert_eq!(f.proxy.faces.len(), 5120);
+        assert_eq!(compute(&m).unwrap().proxy.faces.len(), 5120);
+        // 20480 faces are reduced to the proxy's 16000.
+        let m = icosphere(5, 1.0);
+        let f = compute(&m).unwrap();
+        assert!(f.proxy.faces.len() <= PROXY_FACES && f.proxy.faces.len() + 2 >= PROXY_FACES);
         // Every vertex of a sphere sees the same neighbourhood, up to tessellation:
-        // the local features from the second scale on (the smallest ball is below this
-        // proxy's vertex spacing), the average geodesic distance and the distance to
-        // the centroid. (The axis features are positions.)
+        // the local features from the third scale on (the two smallest balls hold a
+        // handful of this proxy's vertices, whose uneven areas make them noisy), the
+        // average geodesic distance and the distance to the centroid. (The axis
+        // features are positions.)
         let g = PER_SCALE * SCALES.len();
-        for k in (PER_SCALE..g).chain([g, g + 1]) {
+        for k in (2 * PER_SCALE..g).chain([g, g + 1]) {
             let (lo, hi) = f
                 .rows
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
                     (a.min(r[k]), b.max(r[k]))
                 });
-            assert!(hi - lo < 0.2, "feature {} spreads {lo}..{hi}", names()[k]);
+            // The average geodesic distance to random seeds varies by their sampling.
+            let tolerance = if k == g { 0.25 } else { 0.2 };
+            assert!(hi - lo < tolerance, "feature {} spreads {lo}..{hi}", names()[k]);
         }
         // The sphere bulges out of every neighbourhood: positive normal offset.
         assert!(f.rows.iter().all(|r| r[PER_SCALE] > 0.0));
@@ -632,6 +482,17 @@ mod tests {
             }
         }
         assert!(worst < 0.02, "features moved by {worst}");
+    }
+
+    #[test]
+    fn soft_percentiles_of_spread_and_equal_values() {
+        // Far apart values: plain area-weighted mid-ranks.
+        let p = soft_percentiles(&[3.0, 1.0, 2.0], &[1.0, 1.0, 2.0], 0.01);
+        assert_eq!(p, vec![0.875, 0.125, 0.5]);
+        // Values within the ramp of each other: close to the middle, in order.
+        let p = soft_percentiles(&[0.5, 0.501, 0.499], &[1.0; 3], 0.02);
+        assert!(p.iter().all(|&v| (v - 0.5).abs() < 0.05), "{p:?}");
+        assert!(p[2] < p[0] && p[0] < p[1]);
     }
 
     #[test]

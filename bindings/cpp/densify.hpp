@@ -198,6 +198,13 @@ public:
         s.size *= 3;
         return s;
     }
+    /// Per-vertex importance in [0, 1], one per mesh vertex; empty for detectors
+    /// without a field (neural gas, random).
+    span<float> field() const {
+        span<float> s;
+        check(densify_detection_field(h_.get(), &s.data, &s.size));
+        return s;
+    }
     std::size_t size() const noexcept { return densify_detection_count(h_.get()); }
     const densify_detection *get() const noexcept { return h_.get(); }
 
@@ -210,6 +217,13 @@ inline detection detect(const mesh &m, const densify_detect_options &options = d
     densify_detection *d = nullptr;
     check(densify_detect(m.get(), &options, &d));
     return detection(d);
+}
+
+/// Runs the given detector with its default options (seed 0).
+inline detection detect(const mesh &m, densify_detector which) {
+    densify_detect_options o = densify_detect_options_default();
+    o.detector = static_cast<std::uint32_t>(which);
+    return detect(m, o);
 }
 
 /// Faces of one mesh that simplification keeps bit-identical.
@@ -309,6 +323,41 @@ inline densify_metro_result metro(const densify_mesh *reference, const densify_m
 inline densify_metro_result metro(const mesh &reference, const mesh &approximation,
                                   const densify_metro_options &options = densify_metro_options_default()) {
     return metro(reference.get(), approximation.get(), options);
+}
+
+/// A picture of a mesh: `width * height` RGBA8 pixels (sRGB, straight alpha), rows from
+/// the top.
+struct image {
+    std::uint32_t width = 0;
+    std::uint32_t height = 0;
+    std::vector<std::uint8_t> pixels;
+};
+
+/// Renders a mesh (C handle) with the software rasteriser (e.g. for a thumbnail).
+inline image render(const densify_mesh *m,
+                    const densify_render_options &options = densify_render_options_default()) {
+    std::size_t bytes = 0;
+    check(densify_render_buffer_size(&options, &bytes));
+    image img;
+    img.width = options.width;
+    img.height = options.height;
+    img.pixels.resize(bytes);
+    check(densify_render_rgba(m, &options, img.pixels.data(), img.pixels.size()));
+    return img;
+}
+
+/// Renders a mesh `width` x `height` from the front.
+inline image render(const mesh &m, std::uint32_t width, std::uint32_t height) {
+    densify_render_options o = densify_render_options_default();
+    o.width = width;
+    o.height = height;
+    return render(m.get(), o);
+}
+
+/// Renders a mesh with the given options.
+inline image render(const mesh &m,
+                    const densify_render_options &options = densify_render_options_default()) {
+    return render(m.get(), options);
 }
 
 /// A built LOD set (finest level first); level meshes live as long as the set.

@@ -22,166 +22,17 @@
 //! - Averages: plain means over the models whose ground truth is non-empty.
 //! - Radii: r = i/200 for i = 0..=24 (0 to 0.12 in steps of 0.005).
 
+pub mod roi;
+
+pub use crate::detect::surface::EdgeGraph;
 use crate::detect::Detector;
-use crate::mesh::Topology;
 use crate::{Error, Mesh, Result};
 use serde::Serialize;
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 use std::path::{Path, PathBuf};
 
 /// The benchmark's localisation radii: 0 to 0.12 of the diameter in steps of 0.005.
 pub fn default_radii() -> Vec<f64> {
     (0..=24).map(|i| i as f64 / 200.0).collect()
-}
-
-/// An undirected weighted graph in compressed sparse row form.
-#[derive(Debug, Clone)]
-pub struct EdgeGraph {
-    offsets: Vec<u32>,
-    targets: Vec<u32>,
-    weights: Vec<f64>,
-}
-
-#[derive(PartialEq)]
-struct Entry(f64, u32);
-impl Eq for Entry {}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Entry {
-    fn cmp(&self, other: &Self) -> Ordering {
-        // Min-heap on distance, then vertex.
-        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
-    }
-}
-
-impl EdgeGraph {
-    /// A graph on `n` vertices from undirected weighted edges.
-    pub fn from_edges(n: usize, edges: &[(u32, u32, f64)]) -> Result<EdgeGraph> {
-        let mut deg = vec![0u32; n + 1];
-        for &(a, b, w) in edges {
-            if a as usize >= n || b as usize >= n {
-                return Err(Error::input(format!(
-                    "edge ({a}, {b}) outside {n} vertices"
-                )));
-            }
-            if !(w.is_finite() && w >= 0.0) {
-                return Err(Error::input(format!("edge ({a}, {b}) has weight {w}")));
-            }
-            deg[a as usize + 1] += 1;
-            deg[b as usize + 1] += 1;
-        }
-        for i in 0..n {
-            deg[i + 1] += deg[i];
-        }
-        let offsets = deg.clone();
-        let mut fill = deg;
-        let m = offsets[n] as usize;
-        let mut targets = vec![0u32; m];
-        let mut weights = vec![0f64; m];
-        for &(a, b, w) in edges {
-            for (s, t) in [(a, b), (b, a)] {
-                let k = fill[s as usize] as usize;
-                targets[k] = t;
-                weights[k] = w;
-                fill[s as usize] += 1;
-            }
-        }
-        Ok(EdgeGraph {
-            offsets,
-            targets,
-            weights,
-        })
-    }
-
-    /// The edge graph of a mesh (welded vertices, Euclidean edge lengths).
-    pub fn from_mesh(mesh: &Mesh) -> Result<EdgeGraph> {
-        let topo = Topology::build(mesh)?;
-        let edges: Vec<(u32, u32, f64)> = topo
-            .edges
-            .iter()
-            .map(|&[a, b]| {
-                let (p, q) = (mesh.positions[a as usize], mesh.positions[b as usize]);
-                let l = (0..3)
-                    .map(|k| (p[k] as f64 - q[k] as f64).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
-                (a, b, l)
-            })
-            .collect();
-        EdgeGraph::from_edges(mesh.positions.len(), &edges)
-    }
-
-    /// Number of vertices.
-    pub fn vertex_count(&self) -> usize {
-        self.offsets.len() - 1
-    }
-
-    /// Shortest-path distances from `src` to every vertex within `limit`, as
-    /// `(vertex, distance)` in order of settling. `dist` is scratch space of length
-    /// `vertex_count()` filled with infinity; it is restored before returning.
-    fn bounded(&self, src: u32, limit: f64, dist: &mut [f64]) -> Vec<(u32, f64)> {
-        let mut heap = BinaryHeap::new();
-        let mut settled = Vec::new();
-        let mut touched = vec![src];
-        dist[src as usize] = 0.0;
-        heap.push(Entry(0.0, src));
-        while let Some(Entry(d, v)) = heap.pop() {
-            if d > dist[v as usize] {
-                continue;
-            }
-            settled.push((v, d));
-            let (s, e) = (
-                self.offsets[v as usize] as usize,
-                self.offsets[v as usize + 1] as usize,
-            );
-            for k in s..e {
-                let (t, nd) = (self.targets[k], d + self.weights[k]);
-                if nd <= limit && nd < dist[t as usize] {
-                    if dist[t as usize].is_infinite() {
-                        touched.push(t);
-                    }
-                    dist[t as usize] = nd;
-                    heap.push(Entry(nd, t));
-                }
-            }
-        }
-        for t in touched {
-            dist[t as usize] = f64::INFINITY;
-        }
-        settled
-    }
-
-    /// Distances from `src` to all reachable vertices within `limit` (infinite limit for
-    /// all), as `(vertex, distance)` in order of increasing distance.
-    pub fn distances_from(&self, src: u32, limit: f64) -> Vec<(u32, f64)> {
-        let mut dist = vec![f64::INFINITY; self.vertex_count()];
-        self.bounded(src, limit, &mut dist)
-    }
-
-    /// Double-sweep diameter (see the module docs); 0 for a graph without edges.
-    pub fn diameter(&self) -> f64 {
-        let n = self.vertex_count();
-        let mut seen = vec![false; n];
-        let mut dist = vec![f64::INFINITY; n];
-        let mut best = 0.0f64;
-        for v in 0..n as u32 {
-            if seen[v as usize] || self.offsets[v as usize] == self.offsets[v as usize + 1] {
-                continue;
-            }
-            let first = self.bounded(v, f64::INFINITY, &mut dist);
-            for &(u, _) in &first {
-                seen[u as usize] = true;
-            }
-            let far = *first.last().expect("source settles");
-            let second = self.bounded(far.0, f64::INFINITY, &mut dist);
-            best = best.max(second.last().expect("source settles").1);
-        }
-        best
-    }
 }
 
 /// One ground-truth interest point.

@@ -3,7 +3,8 @@
 //!
 //! Reference: Cretu & Payeur §III.D (levels between 1500 faces and F/2, ring size by
 //! face count); METHOD §6. Outline:
-//! 1. detect interest points once (neural gas, [`crate::detect`]);
+//! 1. detect interest points once (the neural gas by default, or any detector of
+//!    [`crate::detect`] through [`DetectorSpec`]);
 //! 2. vertex rings R_0 ⊆ R_1 ⊆ … around them once; F_n (faces touching R_{n−1}) for
 //!    every ring size is read off the same ring depths, so F_1 ⊆ F_2 ⊆ F_3;
 //! 3. face counts: given, or predicted from the mesh descriptor by a [`Predictor`];
@@ -30,14 +31,15 @@
 //! than a dense run's (BENCHMARKS.md, "Whole `densify lod`").
 
 use super::descriptor::{self, Interest};
+use super::importance::{self, WeightOptions, WeightSource};
 use super::levels::{self, FaceRange, LevelSpec};
 use super::predictor::{FaceSource, Predictor};
-use crate::detect::{Detection, Detector, NgDetector, NgOptions};
+use crate::detect::{Detection, DetectorSpec, NgOptions};
 use crate::mesh::{vertex_rings, Topology};
 use crate::metro::{MetroOptions, MetroReport, Reference};
 use crate::simplify::{Simplified, Simplifier, SimplifyOptions};
 use crate::{Error, Mesh, Result};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -60,6 +62,32 @@ pub const DEFAULT_METRO_SAMPLES: u64 = 50_000;
 
 pub use crate::metro::MetroSampling;
 
+/// How an LOD set keeps the surface around the interest points.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "mode", rename_all = "snake_case")]
+pub enum Preserve {
+    /// Plain quadric simplification: the interest points play no part.
+    None,
+    /// The paper's method: the faces of the n-ring around each interest point are
+    /// frozen and come out bit-identical (ring sizes from [`LodOptions::rings`]).
+    Freeze,
+    /// Importance-weighted quadrics ([`super::importance`]): the quadrics of the
+    /// vertices near the interest points are scaled up, so detail there is removed
+    /// later, and nothing is frozen.
+    Weight(WeightOptions),
+}
+
+impl Preserve {
+    /// The mode's name (`none`, `freeze`, `weight`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Preserve::None => "none",
+            Preserve::Freeze => "freeze",
+            Preserve::Weight(_) => "weight",
+        }
+    }
+}
+
 /// Settings of [`build`].
 #[derive(Debug, Clone)]
 pub struct LodOptions {
@@ -70,8 +98,15 @@ pub struct LodOptions {
     /// Explicit ring sizes: one for all levels or one per level (default: the paper's
     /// rule).
     pub rings: Option<Vec<usize>>,
-    /// Neural gas settings (default: [`NgOptions::default`]).
-    pub detector: NgOptions,
+    /// The interest-point detector (default: the neural gas with
+    /// [`NgOptions::default`]; a `NgOptions` converts with `.into()`).
+    pub detector: DetectorSpec,
+    /// Interest points given by the caller (e.g. [`Detection::from_vertices`] or
+    /// another detector's result), used instead of running the detector. Default:
+    /// none (detect).
+    pub detection: Option<Detection>,
+    /// How the surface around the interest points is kept (default: [`Preserve::Freeze`]).
+    pub preserve: Preserve,
     /// Simplifier settings; the target is set per level.
     pub simplify: SimplifyOptions,
     /// Metro samples per direction (default [`DEFAULT_METRO_SAMPLES`]; `None` = Metro's
@@ -92,7 +127,9 @@ impl Default for LodOptions {
             levels: 4,
             faces: None,
             rings: None,
-            detector: NgOptions::default(),
+            detector: DetectorSpec::default(),
+            detection: None,
+            preserve: Preserve::Freeze,
             simplify: SimplifyOptions::default(),
             metro_samples: Some(DEFAULT_METRO_SAMPLES),
             metro_sampling: MetroSampling::default(),
@@ -176,6 +213,9 @@ pub enum Stage {
         /// Level being measured.
         level: usize,
     },
+    /// Every level is built and measured; returning false here still cancels, so a
+    /// caller that writes the set afterwards writes nothing.
+    Done,
 }
 
 /// Builds the LOD set of `mesh`. `predictor` is used when no face counts are given.
@@ -215,7 +255,10 @@ pub fn build(
     let ((detection, detect_seconds), (topo, reference)) = rayon::join(
         || {
             let td = Instant::now();
-            let d = NgDetector::new(opts.detector.clone()).detect(mesh);
+            let d = match &opts.detection {
+                Some(d) => check_given(mesh, d).map(|()| d.clone()),
+                None => opts.detector.build().detect(mesh),
+            };
             (d, td.elapsed().as_secs_f64())
         },
         || {
@@ -255,9 +298,16 @@ pub fn build(
         Some(f) => (f.clone(), FaceSource::Given),
         None => {
             let k = levels::fitting_levels(range, opts.levels);
+            // The predictor was trained on neural gas detections: a detector without
+            // a node map is normalised by the gas's default node count.
+            let nodes = if detection.nodes.is_empty() {
+                NgOptions::default().nodes
+            } else {
+                detection.nodes.len()
+            };
             let interest = Interest {
                 vertices: &detection.vertices,
-                nodes: detection.nodes.len().max(1),
+                nodes,
             };
             let d = descriptor::describe(mesh, &topo, Some(interest))?;
             predictor.predict(&d, range, k)?
@@ -265,6 +315,11 @@ pub fn build(
     };
     let predict_seconds = tp.elapsed().as_secs_f64();
     let mut specs = levels::specs(&faces, opts.rings.as_deref(), input_faces)?;
+    if opts.preserve != Preserve::Freeze {
+        for s in &mut specs {
+            s.ring = 0;
+        }
+    }
     let requested: Vec<usize> = specs.iter().map(|s| s.ring).collect();
     let mut cap = usize::MAX;
     for s in &mut specs {
@@ -291,7 +346,19 @@ pub fn build(
         .iter()
         .map(|&r| r < specs[0].ring as u32)
         .collect();
-    let mut simp = Simplifier::with_topology(mesh, &topo, &frozen0, &opts.simplify)?;
+    let weights = match opts.preserve {
+        Preserve::Weight(w) => {
+            w.check()?;
+            if w.source == WeightSource::Field && !detection.field.is_empty() {
+                importance::weights(&detection.field, w.strength)
+            } else {
+                let field = importance::field(mesh, &detection.points, w.radius)?;
+                importance::weights(&field, w.strength)
+            }
+        }
+        Preserve::None | Preserve::Freeze => Vec::new(),
+    };
+    let mut simp = Simplifier::weighted(mesh, Some(&topo), &frozen0, &weights, &opts.simplify)?;
     let total_collapse = (input_faces - specs.last().unwrap().faces.min(input_faces)).max(1) as f64;
     // Per level: the Metro result and its seconds, filled in by the background task.
     type Measured = Mutex<Option<(Result<MetroReport>, f64)>>;
@@ -382,6 +449,9 @@ pub fn build(
     {
         l.screen_coverage = c;
     }
+    if !progress(Stage::Done) {
+        return Err(Error::Cancelled);
+    }
     Ok(LodSet {
         levels: built,
         detection,
@@ -396,6 +466,23 @@ pub fn build(
             total: t0.elapsed().as_secs_f64(),
         },
     })
+}
+
+/// Refuses a given detection that does not fit `mesh`.
+fn check_given(mesh: &Mesh, d: &Detection) -> Result<()> {
+    let n = mesh.positions.len();
+    if let Some(&v) = d.vertices.iter().find(|&&v| v as usize >= n) {
+        return Err(Error::input(format!(
+            "interest vertex {v} is out of range: the mesh has {n} vertices"
+        )));
+    }
+    if !d.field.is_empty() && d.field.len() != n {
+        return Err(Error::input(format!(
+            "importance field has {} values for {n} vertices",
+            d.field.len()
+        )));
+    }
+    Ok(())
 }
 
 /// For every face, the smallest ring depth among its vertices (`u32::MAX` when none

@@ -63,7 +63,7 @@ use stats::Accumulator;
 
 /// Where Metro's samples go: the choice of [`Sampling`] and [`FaceSampling`] the LOD
 /// builder and the error-bounded simplification offer.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum MetroSampling {
     /// Area-uniform stratified face samples only (vcglib's stratified Monte Carlo,
@@ -361,6 +361,13 @@ impl Reference {
             .bvh
             .closest(p, None, &mut Scratch::default())
             .map_or(f64::INFINITY, |h| h.dist2.sqrt())
+    }
+
+    /// Distance of every vertex of `b` to the reference surface (in parallel, each
+    /// query warm-started from the previous vertex's closest triangle): the per-vertex
+    /// error of [`MetroOptions::per_vertex_error`] without a comparison.
+    pub fn vertex_distances(&self, b: &Mesh) -> Vec<f64> {
+        vertex_distances(b, &self.inner.bvh)
     }
 
     /// Draws this reference's samples for comparisons with `target` samples per

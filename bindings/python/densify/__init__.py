@@ -48,6 +48,7 @@ __all__ = [
     "detect",
     "frozen_faces",
     "metro",
+    "render",
     "simplify",
     "version",
 ]
@@ -341,10 +342,16 @@ def detect(
     nodes: Optional[int] = None,
     epochs: Optional[float] = None,
     random_count: Optional[int] = None,
-) -> "npt.NDArray[np.uint32]":
+    with_field: bool = False,
+) -> Any:
     """Interest vertices (ascending uint32 array of file-vertex indices) found by the
-    neural gas (``"ng"``: ``nodes`` >= 1, default 1500, and ``epochs`` > 0) or the
-    random baseline (``"random"``: ``random_count`` >= 1 vertices, default 100).
+    neural gas (``"ng"``: ``nodes`` >= 1, default 1500, and ``epochs`` > 0), the
+    random baseline (``"random"``: ``random_count`` >= 1 vertices, default 100) or a
+    comparison detector with its default options: ``"ms"`` mesh saliency, ``"sp"``
+    salient points, ``"3dh"`` Harris 3D, ``"3ds"`` 3D-SIFT, ``"sdc"`` scale-dependent
+    corners, ``"hks"`` heat kernel signature. With ``with_field``, returns
+    ``(vertices, field)``, the field a float32 array with one importance in [0, 1] per
+    mesh vertex (empty for ng and random).
 
     >>> keep = densify.detect(mesh, nodes=40, seed=1)
     >>> bool(len(keep) > 0 and (np.diff(keep.astype(int)) > 0).all())
@@ -353,6 +360,10 @@ def detect(
     m = _mesh(mesh, "mesh")
     if not isinstance(detector, str) or detector not in _lib.DETECTORS:
         raise ValueError("detector must be one of %s, got %r" % (sorted(_lib.DETECTORS), detector))
+    if not isinstance(with_field, (bool, np.bool_)):
+        raise TypeError("with_field must be a bool, got %s" % type(with_field).__name__)
+    if detector not in ("ng", "random") and (nodes is not None or epochs is not None or random_count is not None):
+        raise ValueError("nodes, epochs and random_count apply to ng and random, not %r" % detector)
     o = lib.densify_detect_options_default()
     o.detector = _lib.DETECTORS[detector]
     o.seed = _int(seed, "seed", 0, _lib.U64_MAX)
@@ -372,7 +383,14 @@ def detect(
         ptr = _lib.c_u32_p()
         n = _lib.c_size()
         _check(lib.densify_detection_vertices(d, ctypes.byref(ptr), ctypes.byref(n)))
-        return _u32_view(ptr, n.value)
+        vertices = _u32_view(ptr, n.value)
+        if not with_field:
+            return vertices
+        fptr = _lib.c_float_p()
+        _check(lib.densify_detection_field(d, ctypes.byref(fptr), ctypes.byref(n)))
+        if n.value == 0:
+            return vertices, np.zeros(0, dtype=np.float32)
+        return vertices, np.ctypeslib.as_array(fptr, shape=(n.value,)).copy()
     finally:
         lib.densify_detection_free(d)
 
@@ -571,6 +589,58 @@ def metro(reference: Mesh, approximation: Mesh, samples: Optional[int] = None) -
     }
 
 
+_VIEWS = {"front": 0, "side": 1, "top": 2, "iso": 3}
+_UPS = {"auto": 0, "x": 1, "y": 2, "z": 3, "-x": 4, "-y": 5, "-z": 6}
+
+
+def render(
+    mesh: Mesh,
+    width: int = 256,
+    height: int = 256,
+    view: str = "front",
+    azimuth: Optional[float] = None,
+    elevation: Optional[float] = None,
+    up: str = "auto",
+    flat: bool = False,
+    wireframe: bool = False,
+    transparent: bool = False,
+    samples: int = 3,
+) -> "npt.NDArray[np.uint8]":
+    """A picture of ``mesh`` from the software rasteriser: a uint8 array of shape
+    (height, width, 4), RGBA (sRGB, straight alpha), rows from the top. ``view`` is
+    front, side, top or iso, or give ``azimuth``/``elevation`` in degrees; ``up`` is
+    auto, x, y, z, -x, -y or -z.
+
+    >>> img = densify.render(mesh, 64, 48, view="iso")
+    >>> img.shape, img.dtype.name
+    ((48, 64, 4), 'uint8')
+    """
+    m = _mesh(mesh, "mesh")
+    o = lib.densify_render_options_default()
+    o.width = _int(width, "width", 0, _lib.U32_MAX)
+    o.height = _int(height, "height", 0, _lib.U32_MAX)
+    if azimuth is not None or elevation is not None:
+        o.view = 4
+        o.azimuth = 0.0 if azimuth is None else _float(azimuth, "azimuth", -math.inf)
+        o.elevation = 0.0 if elevation is None else _float(elevation, "elevation", -math.inf)
+    else:
+        if not isinstance(view, str) or view not in _VIEWS:
+            raise ValueError("view must be one of %s, got %r" % (sorted(_VIEWS), view))
+        o.view = _VIEWS[view]
+    if not isinstance(up, str) or up not in _UPS:
+        raise ValueError("up must be one of %s, got %r" % (sorted(_UPS), up))
+    o.up = _UPS[up]
+    o.shading = 1 if flat else 0
+    o.wireframe = 1 if wireframe else 0
+    o.transparent = 1 if transparent else 0
+    o.samples = _int(samples, "samples", 1, 4)
+    size = _lib.c_size()
+    _check(lib.densify_render_buffer_size(ctypes.byref(o), ctypes.byref(size)))
+    out = np.empty((o.height, o.width, 4), dtype=np.uint8)
+    _check(lib.densify_render_rgba(m._handle(), ctypes.byref(o), out.ctypes.data, out.nbytes))
+    return out
+
+
 class LodLevel:
     """One level of :func:`build_lods`: ``mesh`` (a :class:`Mesh` copy) and the
     level's counts and errors as attributes (``faces``, ``target_faces``, ``ring``,
@@ -603,20 +673,25 @@ def build_lods(
     nodes: int = 1500,
     gltf_path: Optional[PathLike] = None,
     progress: Optional[Progress] = None,
+    detector: str = "ng",
 ) -> List[LodLevel]:
     """Builds the LOD set (finest first): neural gas interest points (``nodes`` >= 1,
     ``seed``), nested frozen rings, one simplification pass, Metro per level.
     ``face_counts`` (decreasing, each >= 2) or ``levels`` (>= 1) predicted counts;
     ``rings`` (>= 1) for every level, or None for the paper's rule by face count.
     Optionally writes all levels to ``gltf_path`` (.glb or .gltf, with ``MSFT_lod``).
-    Returns a list of LodLevel.
+    ``detector`` names the interest-point detector (see :func:`detect`). Returns a
+    list of LodLevel.
 
     >>> lods = densify.build_lods(mesh, face_counts=[500, 250], nodes=40)
     >>> [lv.faces <= lv.target_faces for lv in lods], lods[0].mesh.face_count == lods[0].faces
     ([True, True], True)
     """
     m = _mesh(mesh, "mesh")
+    if not isinstance(detector, str) or detector not in _lib.DETECTORS:
+        raise ValueError("detector must be one of %s, got %r" % (sorted(_lib.DETECTORS), detector))
     o = lib.densify_lod_options_default()
+    o.detector = _lib.DETECTORS[detector]
     o.level_count = _int(levels, "levels", 1)
     if rings is not None:
         o.rings = _int(rings, "rings", 1, _lib.U32_MAX)

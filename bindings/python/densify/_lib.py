@@ -197,6 +197,24 @@ class MetroOptions(ctypes.Structure):
     ]
 
 
+class RenderOptions(ctypes.Structure):
+    """densify_render_options."""
+
+    _fields_ = [
+        ("size", c_size),
+        ("width", ctypes.c_uint32),
+        ("height", ctypes.c_uint32),
+        ("view", ctypes.c_uint32),
+        ("azimuth", ctypes.c_double),
+        ("elevation", ctypes.c_double),
+        ("up", ctypes.c_uint32),
+        ("shading", ctypes.c_uint32),
+        ("wireframe", ctypes.c_uint32),
+        ("transparent", ctypes.c_uint32),
+        ("samples", ctypes.c_uint32),
+    ]
+
+
 class MetroResult(ctypes.Structure):
     """densify_metro_result."""
 
@@ -234,6 +252,7 @@ class LodOptions(ctypes.Structure):
         ("screen_height", ctypes.c_double),
         ("progress", PROGRESS_FN),
         ("progress_user_data", ctypes.c_void_p),
+        ("detector", ctypes.c_uint32),
     ]
 
 
@@ -261,7 +280,7 @@ def field_names(struct: Any) -> List[str]:
 
 BUFFER_POSITIONS, BUFFER_NORMALS, BUFFER_UVS = 0, 1, 2
 ORIGIN_VERTICES, ORIGIN_FACES, ORIGIN_FROZEN_FACES = 0, 1, 2
-DETECTORS = {"ng": 0, "random": 1}
+DETECTORS = {"ng": 0, "random": 1, "ms": 2, "sp": 3, "3dh": 4, "3ds": 5, "sdc": 6, "hks": 7}
 
 lib, path = load()
 st = ctypes.c_int
@@ -297,6 +316,7 @@ _sig("densify_detect_options_default", DetectOptions)
 _sig("densify_detect", st, vp, ctypes.POINTER(DetectOptions), ctypes.POINTER(vp))
 _sig("densify_detection_vertices", st, vp, ctypes.POINTER(c_u32_p), ctypes.POINTER(c_size))
 _sig("densify_detection_points", st, vp, ctypes.POINTER(c_float_p), ctypes.POINTER(c_size))
+_sig("densify_detection_field", st, vp, ctypes.POINTER(c_float_p), ctypes.POINTER(c_size))
 _sig("densify_detection_count", c_size, vp)
 _sig("densify_detection_free", None, vp)
 _sig("densify_frozen_from_vertices", st, vp, c_u32_p, c_size, ctypes.c_uint32, ctypes.POINTER(vp))
@@ -314,6 +334,9 @@ _sig("densify_simplified_origin", st, vp, ctypes.c_uint32, ctypes.POINTER(c_u32_
 _sig("densify_simplified_free", None, vp)
 _sig("densify_metro_options_default", MetroOptions)
 _sig("densify_metro", st, vp, vp, ctypes.POINTER(MetroOptions), ctypes.POINTER(MetroResult))
+_sig("densify_render_options_default", RenderOptions)
+_sig("densify_render_buffer_size", st, ctypes.POINTER(RenderOptions), ctypes.POINTER(c_size))
+_sig("densify_render_rgba", st, vp, ctypes.POINTER(RenderOptions), ctypes.c_void_p, c_size)
 _sig("densify_lod_options_default", LodOptions)
 _sig("densify_lod_build", st, vp, ctypes.POINTER(LodOptions), ctypes.POINTER(vp))
 _sig("densify_lod_set_level_count", c_size, vp)

@@ -29,6 +29,7 @@ def test_struct_sizes_match_the_library():
         (_lib.lib.densify_detect_options_default, _lib.DetectOptions),
         (_lib.lib.densify_simplify_options_default, _lib.SimplifyOptions),
         (_lib.lib.densify_metro_options_default, _lib.MetroOptions),
+        (_lib.lib.densify_render_options_default, _lib.RenderOptions),
     ]:
         assert default().size == ctypes.sizeof(struct)
 
@@ -66,6 +67,23 @@ def test_detect_is_deterministic():
     assert a.dtype == np.uint32 and np.all(np.diff(a.astype(np.int64)) > 0)
     r = densify.detect(m, detector="random", random_count=7)
     assert len(r) == 7
+
+
+def test_comparison_detectors_and_the_saliency_field():
+    m = grid(24, bump=0.3)
+    for name in ["ms", "sp", "3dh", "3ds", "sdc", "hks"]:
+        v = densify.detect(m, detector=name)
+        # 3ds voxelises a solid: the open height field encloses none.
+        assert v.dtype == np.uint32 and (len(v) > 0 or name == "3ds")
+        assert np.all(np.diff(v.astype(np.int64)) > 0)
+        assert np.array_equal(v, densify.detect(m, detector=name))
+    v, f = densify.detect(m, detector="ms", with_field=True)
+    assert f.dtype == np.float32 and f.shape == (len(m.positions),)
+    assert f.min() == 0.0 and f.max() == 1.0
+    _, none = densify.detect(m, nodes=20, with_field=True)
+    assert none.size == 0
+    with pytest.raises(ValueError):
+        densify.detect(m, detector="nope")
 
 
 def test_simplify_keeps_frozen_faces_and_budget():
@@ -159,3 +177,21 @@ def test_lod_glb_carries_the_obj_materials(tmp_path):
     view = doc["bufferViews"][image["bufferView"]]
     start = bin_start + view.get("byteOffset", 0)
     assert glb[start : start + view["byteLength"]] == (data / "checker.png").read_bytes()
+
+
+def test_render_gives_an_rgba_array_and_refuses_bad_options():
+    m = densify.Mesh.load(SPOT)
+    img = densify.render(m, 64, 48, view="iso", wireframe=True)
+    assert img.shape == (48, 64, 4) and img.dtype == np.uint8
+    assert (img[..., 3] == 255).all()
+    assert not (img[24, 32, :3] == img[0, 0, :3]).all()  # the cow, not background
+    np.testing.assert_array_equal(img, densify.render(m, 64, 48, view="iso", wireframe=True))
+    clear = densify.render(m, 64, 48, azimuth=30, elevation=10, transparent=True, flat=True)
+    assert clear[0, 0, 3] == 0 and clear[24, 32, 3] == 255
+    with pytest.raises(densify.DensifyError) as e:
+        densify.render(m, 0, 10)
+    assert e.value.status == "DENSIFY_ERROR_INVALID_ARGUMENT" and "0x10" in e.value.message
+    with pytest.raises(densify.DensifyError):
+        densify.render(m, 10, 10, elevation=100)
+    with pytest.raises(ValueError):
+        densify.render(m, view="diagonal")

@@ -12,8 +12,11 @@ mod info;
 mod ipbench;
 mod lod;
 mod metro;
+mod render;
+mod roi;
 mod simplify;
 mod train;
+mod train_detector;
 
 /// Level-of-detail sets that keep what matters.
 #[derive(Parser)]
@@ -35,8 +38,15 @@ enum Command {
     Lod(lod::Args),
     /// Train the LOD face-count predictor on a set of meshes.
     Train(train::Args),
+    /// Train the learned detector's scorer on the interest point benchmark.
+    TrainDetector(train_detector::Args),
     /// Metro error (max, mean, RMS, Hausdorff) of mesh B against the reference mesh A.
     Metro(metro::Args),
+    /// Error of LOD sets where people look (the benchmark's marked regions) against
+    /// plain quadric simplification at the same face counts.
+    Roi(roi::Args),
+    /// Render a mesh (or a contact sheet of an LOD set) to a PNG, without a GPU.
+    Render(render::Args),
     /// Simplify a mesh to a face budget by quadric edge collapse, keeping the n-ring
     /// faces around given vertices unchanged.
     Simplify(simplify::Args),
@@ -81,10 +91,13 @@ fn main() -> ExitCode {
         Command::Ipbench(a) => ipbench::run(a),
         Command::Train(a) => train::run(a),
         Command::Lod(a) => lod::run(a),
+        Command::TrainDetector(a) => train_detector::run(a),
         Command::Metro(a) => metro::run(a),
+        Command::Roi(a) => roi::run(a),
         Command::Simplify(a) => simplify::run(a),
         Command::Man(a) => docs::man(a),
         Command::Completions(a) => docs::completions(a),
+        Command::Render(a) => render::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

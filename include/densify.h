@@ -80,6 +80,12 @@ typedef enum densify_detector {
      * Heat kernel signature maxima (Sun et al. 2009), default options.
      */
     DENSIFY_DETECTOR_HEAT_KERNEL_SIGNATURE = 7,
+    /**
+     * The learned detector with its embedded scorer (trained on the interest-point
+     * benchmark's human marks), default options; fills the detection's field. The
+     * default detector of `densify_lod_build`.
+     */
+    DENSIFY_DETECTOR_LEARNED = 8,
 } densify_detector;
 
 /**
@@ -159,6 +165,26 @@ typedef enum densify_origin {
      */
     DENSIFY_ORIGIN_FROZEN_FACES = 2,
 } densify_origin;
+
+/**
+ * How `densify_lod_build` keeps the surface around the interest points
+ * (`densify_lod_options.preserve`).
+ */
+typedef enum densify_preserve {
+    /**
+     * Importance-weighted quadrics around the points: detail there is removed last,
+     * nothing is frozen (the default).
+     */
+    DENSIFY_PRESERVE_WEIGHT = 0,
+    /**
+     * The paper's method: the n-ring faces around the points come out bit-identical.
+     */
+    DENSIFY_PRESERVE_FREEZE = 1,
+    /**
+     * Plain quadric simplification: the interest points play no part.
+     */
+    DENSIFY_PRESERVE_NONE = 2,
+} densify_preserve;
 
 /**
  * Normals used for lighting (`densify_render_options.shading`).
@@ -297,6 +323,21 @@ typedef enum densify_view {
 } densify_view;
 
 /**
+ * Where the importance weight comes from (`densify_lod_options.weight_source`).
+ */
+typedef enum densify_weight_source {
+    /**
+     * The detector's per-vertex field where it has one, else bumps around its points
+     * (the default).
+     */
+    DENSIFY_WEIGHT_SOURCE_FIELD = 0,
+    /**
+     * Bumps of `weight_radius` around the interest points.
+     */
+    DENSIFY_WEIGHT_SOURCE_POINTS = 1,
+} densify_weight_source;
+
+/**
  * The interest points found by `densify_detect`.
  */
 typedef struct densify_detection densify_detection;
@@ -404,8 +445,9 @@ typedef struct densify_lod_options {
      */
     size_t face_counts_len;
     /**
-     * Ring size n of the frozen set F_n for every level; 0 (the default) uses the
-     * paper's rule per level (lowered when the frozen set would not fit the budget).
+     * With `DENSIFY_PRESERVE_FREEZE`: ring size n of the frozen set F_n for every
+     * level; 0 (the default) uses the paper's rule per level (lowered when the frozen
+     * set would not fit the budget).
      */
     uint32_t rings;
     /**
@@ -443,11 +485,31 @@ typedef struct densify_lod_options {
     void *progress_user_data;
     /**
      * A `densify_detector` value: the interest-point detector. Default:
-     * `DENSIFY_DETECTOR_NEURAL_GAS` (with `seed` and `nodes`); the comparison
-     * detectors run with their default options, the random baseline picks 100
-     * vertices.
+     * `DENSIFY_DETECTOR_LEARNED`; the neural gas (the paper's detector) runs with
+     * `seed` and `nodes`, the other detectors with their default options, the random
+     * baseline picks 100 vertices.
      */
     uint32_t detector;
+    /**
+     * A `densify_preserve` value: how the surface around the interest points is kept.
+     * Default: `DENSIFY_PRESERVE_WEIGHT`.
+     */
+    uint32_t preserve;
+    /**
+     * With `DENSIFY_PRESERVE_WEIGHT`: extra weight at an interest point (the
+     * quadrics there are scaled by 1 + this), in [0, 1e6]. Default: 6.
+     */
+    double weight_strength;
+    /**
+     * With `DENSIFY_PRESERVE_WEIGHT`: radius of the weight bump around each point,
+     * as a fraction of the bounding-box diagonal (used where the detector gives no
+     * field, or with `DENSIFY_WEIGHT_SOURCE_POINTS`). Default: 0.05.
+     */
+    double weight_radius;
+    /**
+     * A `densify_weight_source` value. Default: `DENSIFY_WEIGHT_SOURCE_FIELD`.
+     */
+    uint32_t weight_source;
 } densify_lod_options;
 
 /**
@@ -1077,9 +1139,10 @@ void densify_frozen_free(struct densify_frozen *frozen);
 struct densify_lod_options densify_lod_options_default(void);
 
 /**
- * Builds the LOD set of `mesh`: neural gas interest points once, nested frozen
- * n-ring sets, one fine-to-coarse simplification pass, Metro error of every level
- * against the original. `options` may be NULL for the defaults (4 predicted levels).
+ * Builds the LOD set of `mesh`: interest points once (the learned detector by
+ * default), importance-weighted quadrics around them (or, with
+ * `DENSIFY_PRESERVE_FREEZE`, nested frozen n-ring sets), one fine-to-coarse
+ * simplification pass, Metro error of every level against the original. `options` may be NULL for the defaults (4 predicted levels).
  *
  * The progress fraction covers detection (first 10 %), simplification (to 90 %) and
  * measuring; returning false cancels with `DENSIFY_ERROR_CANCELLED`.

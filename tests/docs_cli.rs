@@ -36,8 +36,9 @@ fn man_pages_cover_every_command_and_its_options() {
     let root = String::from_utf8(out.stdout).unwrap();
     assert!(root.contains(".TH densify 1"), "{root}");
     for c in commands() {
+        // roff escapes every hyphen of the page name.
         assert!(
-            root.contains(&format!("densify\\-{c}(1)")),
+            root.contains(&format!("densify\\-{}(1)", c.replace('-', "\\-"))),
             "densify.1 lists {c}"
         );
     }

@@ -3,7 +3,7 @@
 mod common;
 
 use densify::detect::NgOptions;
-use densify::lod::builder::{build, LodOptions, LodSet, MetroSampling, Stage};
+use densify::lod::builder::{build, LodOptions, LodSet, MetroSampling, Preserve, Stage};
 use densify::lod::export::{check_gltf, parse_glb};
 use densify::lod::levels;
 use densify::lod::manifest::{write_set, Input, Manifest, OutputFormat};
@@ -77,9 +77,11 @@ fn torus(n: u32, m: u32) -> Mesh {
     }
 }
 
+/// The paper's method (neural gas, frozen n-rings), whose invariants these tests check.
 fn options(faces: Option<Vec<usize>>) -> LodOptions {
     LodOptions {
         faces,
+        preserve: Preserve::Freeze,
         detector: NgOptions {
             nodes: 300,
             seed: 5,

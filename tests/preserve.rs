@@ -215,3 +215,47 @@ fn the_benchmark_runner_finds_plain_equal_to_plain() {
     assert_eq!(report.summary.roi_ratio, 1.0);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_default_is_the_learned_field_weighting_the_quadrics() {
+    // The library's and the settings' defaults agree: the learned detector, its own
+    // field as the weight, nothing frozen.
+    let o = LodOptions::default();
+    assert_eq!(
+        o.preserve,
+        Preserve::Weight(WeightOptions {
+            radius: 0.05,
+            strength: 6.0,
+            source: WeightSource::Field,
+        })
+    );
+    let s = densify::lod::settings::LodSettings::default()
+        .options()
+        .unwrap();
+    assert_eq!(s.preserve, o.preserve);
+    assert_eq!(s.detector.name(), "learned");
+    assert_eq!(o.detector.name(), "learned");
+    let mesh = common::torus(60, 40, 0.3);
+    let faces = vec![2000, 800];
+    let set = builder::build(
+        &mesh,
+        &lod_options(o.preserve, faces.clone()),
+        &Predictor::Midpoints,
+        &mut |_| true,
+    )
+    .unwrap();
+    assert_eq!(set.detection.detector, "learned");
+    assert_eq!(set.detection.field.len(), mesh.vertex_count());
+    let plain = builder::build(
+        &mesh,
+        &lod_options(Preserve::None, faces),
+        &Predictor::Midpoints,
+        &mut |_| true,
+    )
+    .unwrap();
+    for (l, p) in set.levels.iter().zip(&plain.levels) {
+        assert_eq!(l.result.frozen_faces, 0);
+        check_result(&mesh, &[], &l.result).unwrap();
+        assert_eq!(l.result.faces_out, p.result.faces_out);
+    }
+}

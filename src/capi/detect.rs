@@ -32,9 +32,13 @@ pub enum densify_detector {
     DENSIFY_DETECTOR_SCALE_DEPENDENT_CORNERS = 6,
     /// Heat kernel signature maxima (Sun et al. 2009), default options.
     DENSIFY_DETECTOR_HEAT_KERNEL_SIGNATURE = 7,
+    /// The learned detector with its embedded scorer (trained on the interest-point
+    /// benchmark's human marks), default options; fills the detection's field. The
+    /// default detector of `densify_lod_build`.
+    DENSIFY_DETECTOR_LEARNED = 8,
 }
 
-/// The comparison detector of a `densify_detector` value 2..=7 (default options).
+/// The comparison detector of a `densify_detector` value 2..=8 (default options).
 pub(crate) fn comparison_detector(value: u32) -> Option<DetectorSpec> {
     let name = match value {
         2 => "ms",
@@ -43,6 +47,7 @@ pub(crate) fn comparison_detector(value: u32) -> Option<DetectorSpec> {
         5 => "3ds",
         6 => "sdc",
         7 => "hks",
+        8 => "learned",
         _ => return None,
     };
     DetectorSpec::from_name(name, 0, 0, None).ok()
@@ -529,6 +534,7 @@ mod tests {
             (5, "3ds"),
             (6, "sdc"),
             (7, "hks"),
+            (8, "learned"),
         ] {
             let o = densify_detect_options {
                 detector: value,
@@ -543,7 +549,7 @@ mod tests {
             assert_eq!(d.vertices, lib.vertices);
         }
         let o = densify_detect_options {
-            detector: 8,
+            detector: 9,
             ..densify_detect_options_default()
         };
         assert!(detector(&o).is_err());

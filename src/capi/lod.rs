@@ -1,13 +1,15 @@
 //! LOD set building and per-level access.
 
+use super::detect::densify_detector;
 use super::detect::{comparison_detector, densify_detection};
 use super::ffi::{self, Versioned};
 use super::mesh::densify_mesh;
 use super::status::{guard, guard_value, Failure};
 use super::{densify_progress_fn, densify_status, Progress};
 use crate::detect::{Detection, DetectorSpec, NgOptions};
-use crate::lod::builder::{build, LodOptions, LodSet, Stage};
+use crate::lod::builder::{build, LodOptions, LodSet, Preserve, Stage};
 use crate::lod::export::{write_gltf_with, GltfContainer};
+use crate::lod::importance::{WeightOptions, WeightSource};
 use crate::lod::predictor::Predictor;
 use crate::mesh::material::Materials;
 use crate::simplify::{FreezeMode, SimplifyOptions};
@@ -27,8 +29,9 @@ pub struct densify_lod_options {
     pub face_counts: *const usize,
     /// Number of entries of `face_counts`.
     pub face_counts_len: usize,
-    /// Ring size n of the frozen set F_n for every level; 0 (the default) uses the
-    /// paper's rule per level (lowered when the frozen set would not fit the budget).
+    /// With `DENSIFY_PRESERVE_FREEZE`: ring size n of the frozen set F_n for every
+    /// level; 0 (the default) uses the paper's rule per level (lowered when the frozen
+    /// set would not fit the budget).
     pub rings: u32,
     /// Seed of the neural gas. Default: 0.
     pub seed: u64,
@@ -48,10 +51,47 @@ pub struct densify_lod_options {
     /// Passed to `progress`. Default: NULL.
     pub progress_user_data: *mut c_void,
     /// A `densify_detector` value: the interest-point detector. Default:
-    /// `DENSIFY_DETECTOR_NEURAL_GAS` (with `seed` and `nodes`); the comparison
-    /// detectors run with their default options, the random baseline picks 100
-    /// vertices.
+    /// `DENSIFY_DETECTOR_LEARNED`; the neural gas (the paper's detector) runs with
+    /// `seed` and `nodes`, the other detectors with their default options, the random
+    /// baseline picks 100 vertices.
     pub detector: u32,
+    /// A `densify_preserve` value: how the surface around the interest points is kept.
+    /// Default: `DENSIFY_PRESERVE_WEIGHT`.
+    pub preserve: u32,
+    /// With `DENSIFY_PRESERVE_WEIGHT`: extra weight at an interest point (the
+    /// quadrics there are scaled by 1 + this), in [0, 1e6]. Default: 6.
+    pub weight_strength: f64,
+    /// With `DENSIFY_PRESERVE_WEIGHT`: radius of the weight bump around each point,
+    /// as a fraction of the bounding-box diagonal (used where the detector gives no
+    /// field, or with `DENSIFY_WEIGHT_SOURCE_POINTS`). Default: 0.05.
+    pub weight_radius: f64,
+    /// A `densify_weight_source` value. Default: `DENSIFY_WEIGHT_SOURCE_FIELD`.
+    pub weight_source: u32,
+}
+
+/// How `densify_lod_build` keeps the surface around the interest points
+/// (`densify_lod_options.preserve`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum densify_preserve {
+    /// Importance-weighted quadrics around the points: detail there is removed last,
+    /// nothing is frozen (the default).
+    DENSIFY_PRESERVE_WEIGHT = 0,
+    /// The paper's method: the n-ring faces around the points come out bit-identical.
+    DENSIFY_PRESERVE_FREEZE = 1,
+    /// Plain quadric simplification: the interest points play no part.
+    DENSIFY_PRESERVE_NONE = 2,
+}
+
+/// Where the importance weight comes from (`densify_lod_options.weight_source`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum densify_weight_source {
+    /// The detector's per-vertex field where it has one, else bumps around its points
+    /// (the default).
+    DENSIFY_WEIGHT_SOURCE_FIELD = 0,
+    /// Bumps of `weight_radius` around the interest points.
+    DENSIFY_WEIGHT_SOURCE_POINTS = 1,
 }
 
 // SAFETY: repr(C), `size: usize` first; integers, doubles, a C bool, pointers and a
@@ -60,6 +100,7 @@ unsafe impl Versioned for densify_lod_options {
     fn default_value() -> Self {
         let d = LodOptions::default();
         let ng = NgOptions::default();
+        let w = WeightOptions::default();
         densify_lod_options {
             size: std::mem::size_of::<densify_lod_options>(),
             level_count: d.levels,
@@ -74,7 +115,11 @@ unsafe impl Versioned for densify_lod_options {
             screen_height: d.screen_height,
             progress: None,
             progress_user_data: std::ptr::null_mut(),
-            detector: 0,
+            detector: densify_detector::DENSIFY_DETECTOR_LEARNED as u32,
+            preserve: densify_preserve::DENSIFY_PRESERVE_WEIGHT as u32,
+            weight_strength: w.strength,
+            weight_radius: w.radius,
+            weight_source: densify_weight_source::DENSIFY_WEIGHT_SOURCE_FIELD as u32,
         }
     }
 }
@@ -94,6 +139,35 @@ fn lod_detector(o: &densify_lod_options) -> super::status::FfiResult<DetectorSpe
         }),
         d => comparison_detector(d)
             .ok_or_else(|| Failure::arg(format!("`detector` {d} is not a densify_detector"))),
+    }
+}
+
+/// The preservation mode of `densify_lod_options`, checked.
+fn lod_preserve(o: &densify_lod_options) -> super::status::FfiResult<Preserve> {
+    match o.preserve {
+        0 => {
+            let source = match o.weight_source {
+                0 => WeightSource::Field,
+                1 => WeightSource::Points,
+                s => {
+                    return Err(Failure::arg(format!(
+                        "`weight_source` {s} is not a densify_weight_source"
+                    )))
+                }
+            };
+            let w = WeightOptions {
+                radius: o.weight_radius,
+                strength: o.weight_strength,
+                source,
+            };
+            w.check().map_err(|e| Failure::arg(e.to_string()))?;
+            Ok(Preserve::Weight(w))
+        }
+        1 => Ok(Preserve::Freeze),
+        2 => Ok(Preserve::None),
+        p => Err(Failure::arg(format!(
+            "`preserve` {p} is not a densify_preserve"
+        ))),
     }
 }
 
@@ -180,9 +254,10 @@ impl densify_lod_set {
     }
 }
 
-/// Builds the LOD set of `mesh`: neural gas interest points once, nested frozen
-/// n-ring sets, one fine-to-coarse simplification pass, Metro error of every level
-/// against the original. `options` may be NULL for the defaults (4 predicted levels).
+/// Builds the LOD set of `mesh`: interest points once (the learned detector by
+/// default), importance-weighted quadrics around them (or, with
+/// `DENSIFY_PRESERVE_FREEZE`, nested frozen n-ring sets), one fine-to-coarse
+/// simplification pass, Metro error of every level against the original. `options` may be NULL for the defaults (4 predicted levels).
 ///
 /// The progress fraction covers detection (first 10 %), simplification (to 90 %) and
 /// measuring; returning false cancels with `DENSIFY_ERROR_CANCELLED`.
@@ -231,6 +306,7 @@ pub unsafe extern "C" fn densify_lod_build(
             faces,
             rings: (o.rings > 0).then(|| vec![o.rings as usize]),
             detector: lod_detector(&o)?,
+            preserve: lod_preserve(&o)?,
             simplify: SimplifyOptions {
                 freeze: if o.strict_freeze {
                     FreezeMode::Strict

@@ -61,7 +61,6 @@ pub const PER_SCALE: usize = 7;
 /// Seeds of the average geodesic distance.
 pub const AGD_SEEDS: usize = 96;
 
-/// Features per vertex.
 /// Local features over all scales.
 pub const LOCAL: usize = PER_SCALE * SCALES.len();
 

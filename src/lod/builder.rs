@@ -34,7 +34,7 @@ use super::descriptor::{self, Interest};
 use super::importance::{self, WeightOptions, WeightSource};
 use super::levels::{self, FaceRange, LevelSpec};
 use super::predictor::{FaceSource, Predictor};
-use crate::detect::{Detection, DetectorSpec, NgOptions};
+use crate::detect::{Detection, DetectorSpec, LearnedOptions, NgOptions};
 use crate::mesh::{vertex_rings, Topology};
 use crate::metro::{MetroOptions, MetroReport, Reference};
 use crate::simplify::{Simplified, Simplifier, SimplifyOptions};
@@ -77,6 +77,13 @@ pub enum Preserve {
     Weight(WeightOptions),
 }
 
+impl Default for Preserve {
+    /// Importance-weighted quadrics with the default [`WeightOptions`].
+    fn default() -> Self {
+        Preserve::Weight(WeightOptions::default())
+    }
+}
+
 impl Preserve {
     /// The mode's name (`none`, `freeze`, `weight`).
     pub fn name(&self) -> &'static str {
@@ -98,14 +105,16 @@ pub struct LodOptions {
     /// Explicit ring sizes: one for all levels or one per level (default: the paper's
     /// rule).
     pub rings: Option<Vec<usize>>,
-    /// The interest-point detector (default: the neural gas with
-    /// [`NgOptions::default`]; a `NgOptions` converts with `.into()`).
+    /// The interest-point detector (default: the learned detector with
+    /// [`LearnedOptions::default`]; the paper's neural gas is
+    /// `NgOptions::default().into()`).
     pub detector: DetectorSpec,
     /// Interest points given by the caller (e.g. [`Detection::from_vertices`] or
     /// another detector's result), used instead of running the detector. Default:
     /// none (detect).
     pub detection: Option<Detection>,
-    /// How the surface around the interest points is kept (default: [`Preserve::Freeze`]).
+    /// How the surface around the interest points is kept (default: importance-weighted
+    /// quadrics, [`Preserve::default`]; the paper's method is [`Preserve::Freeze`]).
     pub preserve: Preserve,
     /// Simplifier settings; the target is set per level.
     pub simplify: SimplifyOptions,
@@ -127,9 +136,9 @@ impl Default for LodOptions {
             levels: 4,
             faces: None,
             rings: None,
-            detector: DetectorSpec::default(),
+            detector: DetectorSpec::Learned(LearnedOptions::default()),
             detection: None,
-            preserve: Preserve::Freeze,
+            preserve: Preserve::default(),
             simplify: SimplifyOptions::default(),
             metro_samples: Some(DEFAULT_METRO_SAMPLES),
             metro_sampling: MetroSampling::default(),

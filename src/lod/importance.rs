@@ -46,6 +46,19 @@ pub enum WeightSource {
     Field,
 }
 
+impl Default for WeightOptions {
+    /// The LOD builder's default: the detector's own field (bumps of radius 0.05
+    /// around the points for detectors without one) at strength 6, the best
+    /// trade-off measured on the interest-point benchmark (BENCHMARKS.md).
+    fn default() -> Self {
+        WeightOptions {
+            radius: 0.05,
+            strength: 6.0,
+            source: WeightSource::Field,
+        }
+    }
+}
+
 impl WeightOptions {
     /// Checks the parameters.
     pub fn check(&self) -> Result<()> {

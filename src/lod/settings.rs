@@ -48,7 +48,7 @@ pub struct LodSettings {
     pub model: Option<PathBuf>,
     /// Interest-point detector: ng, learned, ms, sp, 3dh, 3ds, sdc, hks (random: 100
     /// vertices).
-    #[arg(long, default_value = "ng")]
+    #[arg(long, default_value = "learned")]
     pub detector: String,
     /// Detector options as a JSON object of option fields, e.g. '{"max_points":100}'
     /// (see the library's options structs; unknown fields are errors).
@@ -74,8 +74,8 @@ pub struct LodSettings {
     pub preview: bool,
     /// How the surface around the interest points is kept: `freeze` (the n-ring faces
     /// come out bit-identical: the paper's method), `weight` (importance-weighted
-    /// quadrics around them) or `none` (plain quadric simplification).
-    #[arg(long, default_value = "freeze", value_name = "MODE")]
+    /// quadrics around them: the default) or `none` (plain quadric simplification).
+    #[arg(long, default_value = "weight", value_name = "MODE")]
     pub preserve: String,
     /// With `--preserve weight`: radius of each point's weight bump, as a fraction of
     /// the bounding-box diagonal.
@@ -83,11 +83,12 @@ pub struct LodSettings {
     pub weight_radius: f64,
     /// With `--preserve weight`: extra weight at a point (the weight is 1 + S there,
     /// 1 beyond the radius).
-    #[arg(long, default_value_t = 10.0, value_name = "S")]
+    #[arg(long, default_value_t = 6.0, value_name = "S")]
     pub weight_strength: f64,
-    /// With `--preserve weight`: `points` (bumps around the interest points) or
-    /// `field` (the detector's per-vertex score, where it has one).
-    #[arg(long, default_value = "points", value_name = "SOURCE")]
+    /// With `--preserve weight`: `field` (the detector's per-vertex score; bumps
+    /// around the points for detectors without one) or `points` (bumps around the
+    /// interest points).
+    #[arg(long, default_value = "field", value_name = "SOURCE")]
     pub weight_source: String,
 }
 
@@ -99,17 +100,17 @@ impl Default for LodSettings {
             faces: None,
             ring: None,
             model: None,
-            detector: "ng".into(),
+            detector: "learned".into(),
             detector_options: None,
             seed: 0,
             nodes: NgOptions::default().nodes,
             metro_samples: builder::DEFAULT_METRO_SAMPLES,
             metro_sampling: MetroSampling::Uniform,
             preview: false,
-            preserve: "freeze".into(),
+            preserve: "weight".into(),
             weight_radius: 0.05,
-            weight_strength: 10.0,
-            weight_source: "points".into(),
+            weight_strength: 6.0,
+            weight_source: "field".into(),
         }
     }
 }

@@ -409,8 +409,8 @@ static void test_detect_and_frozen(void) {
     CHECK(o.size == sizeof o && o.detector == DENSIFY_DETECTOR_NEURAL_GAS && o.nodes == 1500);
     CHECK_FAIL(densify_detect(NULL, &o, &det), DENSIFY_ERROR_NULL_POINTER, "`mesh`");
     CHECK_FAIL(densify_detect(m, &o, NULL), DENSIFY_ERROR_NULL_POINTER, "`out`");
-    o.detector = 8;
-    CHECK_FAIL(densify_detect(m, &o, &det), DENSIFY_ERROR_INVALID_ARGUMENT, "`detector` 8");
+    o.detector = 9;
+    CHECK_FAIL(densify_detect(m, &o, &det), DENSIFY_ERROR_INVALID_ARGUMENT, "`detector` 9");
     o = densify_detect_options_default();
     o.nodes = 0;
     CHECK_FAIL(densify_detect(m, &o, &det), DENSIFY_ERROR_INVALID_ARGUMENT, "`nodes`");
@@ -726,18 +726,33 @@ static void test_lod(const char *tmpdir) {
     o.level_count = 0;
     CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_INVALID_ARGUMENT, "level_count");
     o = densify_lod_options_default();
-    CHECK(o.detector == DENSIFY_DETECTOR_NEURAL_GAS);
-    o.detector = 8;
-    CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_INVALID_ARGUMENT, "`detector` 8");
+    CHECK(o.detector == DENSIFY_DETECTOR_LEARNED && o.preserve == DENSIFY_PRESERVE_WEIGHT);
+    CHECK(o.weight_strength == 6.0 && o.weight_radius == 0.05 && o.weight_source == DENSIFY_WEIGHT_SOURCE_FIELD);
+    o.detector = 9;
+    CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_INVALID_ARGUMENT, "`detector` 9");
+    o = densify_lod_options_default();
+    o.preserve = 3;
+    CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_INVALID_ARGUMENT, "`preserve` 3");
+    o = densify_lod_options_default();
+    o.weight_source = 2;
+    CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_INVALID_ARGUMENT, "`weight_source` 2");
+    o = densify_lod_options_default();
+    o.weight_strength = -1.0;
+    CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_INVALID_ARGUMENT, "strength");
+    o = densify_lod_options_default();
+    o.weight_radius = NAN;
+    CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_INVALID_ARGUMENT, "radius");
     o = densify_lod_options_default();
     o.nodes = 30;
     o.progress = cancel_always;
     CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_CANCELLED, "cancel");
     CHECK(set == (densify_lod_set *)SENTINEL);
 
-    /* Explicit counts, fixed ring 1. */
+    /* Explicit counts, the paper's method: neural gas, frozen 1-rings. */
     size_t counts[3] = {3000, 2000, 1200};
     o = densify_lod_options_default();
+    o.detector = DENSIFY_DETECTOR_NEURAL_GAS;
+    o.preserve = DENSIFY_PRESERVE_FREEZE;
     o.nodes = 30;
     o.seed = 2;
     o.face_counts = counts;
@@ -774,6 +789,19 @@ static void test_lod(const char *tmpdir) {
     densify_mesh_free(back);
     densify_lod_set_free(set);
     densify_lod_set_free(NULL);
+
+    /* The default mode: the learned detector, weighted quadrics, nothing frozen. */
+    o = densify_lod_options_default();
+    o.face_counts = counts;
+    o.face_counts_len = 3;
+    CHECK(densify_lod_build(m, &o, &set) == DENSIFY_OK);
+    for (size_t i = 0; i < 3; i++) {
+        densify_lod_level lv;
+        lv.size = sizeof lv;
+        CHECK(densify_lod_set_level(set, i, &lv) == DENSIFY_OK);
+        CHECK(lv.faces <= counts[i] && lv.faces + 2 >= counts[i] && lv.frozen_faces == 0);
+    }
+    densify_lod_set_free(set);
     densify_mesh_free(m);
 }
 

@@ -166,14 +166,19 @@ static comparison compare_with_decimater(const omtest::named_mesh &nm, double ra
     return c;
 }
 
-/// The LOD set of the C API: every level manifold for OpenMesh, at its budget, with
-/// its frozen faces kept.
-static void check_lod_set(const omtest::named_mesh &nm) {
+/// The LOD set of the C API: every level manifold for OpenMesh and at its budget, in
+/// the default mode (learned detector, weighted quadrics: nothing frozen) and in the
+/// paper's (neural gas, frozen 1-rings).
+static void check_lod_set(const omtest::named_mesh &nm, bool paper) {
     densify::mesh d = to_densify(nm.mesh);
     densify_lod_options o = densify_lod_options_default();
-    o.nodes = 100;
-    o.seed = 1;
-    o.rings = 1;
+    if (paper) {
+        o.detector = DENSIFY_DETECTOR_NEURAL_GAS;
+        o.preserve = DENSIFY_PRESERVE_FREEZE;
+        o.nodes = 100;
+        o.seed = 1;
+        o.rings = 1;
+    }
     auto set = densify::build_lods(d, o);
     CHECK(set.size() >= 1);
     for (std::size_t i = 0; i < set.size(); i++) {
@@ -182,6 +187,7 @@ static void check_lod_set(const omtest::named_mesh &nm) {
         bool manifold = openmesh_manifold(set.mesh(i), om);
         CHECK(manifold);
         CHECK(om.n_faces() == lv.faces && lv.faces <= lv.target_faces && lv.faces + 2 >= lv.target_faces);
+        CHECK(paper ? lv.frozen_faces > 0 : lv.frozen_faces == 0);
         std::printf("lod %-13s LOD%zu %5zu faces (target %5zu, ring %u, %4zu frozen) Hausdorff %.4f%% manifold %s\n",
                     nm.name.c_str(), i, lv.faces, lv.target_faces, lv.ring, lv.frozen_faces,
                     100 * lv.hausdorff / lv.bbox_diagonal, manifold ? "yes" : "NO");
@@ -192,7 +198,8 @@ int main() {
     auto meshes = test_meshes();
     for (const auto &nm : meshes) check_info(nm);
     for (const auto &nm : meshes) check_simplify_with_frozen(nm);
-    check_lod_set(meshes[0]);
+    check_lod_set(meshes[0], true);
+    check_lod_set(meshes[0], false);
 
     std::printf("\n%-13s %6s %6s %6s   %-21s %-21s\n", "mesh", "target", "F ours", "F OM",
                 "Hausdorff % diag ours/OM", "mean % diag ours/OM");

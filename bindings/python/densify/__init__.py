@@ -673,25 +673,44 @@ def build_lods(
     nodes: int = 1500,
     gltf_path: Optional[PathLike] = None,
     progress: Optional[Progress] = None,
-    detector: str = "ng",
+    detector: str = "learned",
+    preserve: str = "weight",
+    weight_strength: float = 6.0,
+    weight_radius: float = 0.05,
+    weight_source: str = "field",
 ) -> List[LodLevel]:
-    """Builds the LOD set (finest first): neural gas interest points (``nodes`` >= 1,
-    ``seed``), nested frozen rings, one simplification pass, Metro per level.
-    ``face_counts`` (decreasing, each >= 2) or ``levels`` (>= 1) predicted counts;
-    ``rings`` (>= 1) for every level, or None for the paper's rule by face count.
+    """Builds the LOD set (finest first): interest points once (``detector``, see
+    :func:`detect`; default the learned detector, ``"ng"`` the paper's neural gas with
+    ``nodes`` >= 1 and ``seed``), then one simplification pass, Metro per level.
+    ``preserve`` says how the surface around the points is kept: ``"weight"``
+    (importance-weighted quadrics, ``weight_strength`` in [0, 1e6] extra weight,
+    ``weight_source`` ``"field"`` or ``"points"``, ``weight_radius`` > 0 the bump
+    radius as a fraction of the diagonal), ``"freeze"`` (the paper's method: nested
+    frozen n-rings, ``rings`` >= 1 for every level or None for the paper's rule by
+    face count) or ``"none"`` (plain quadric simplification).
+    ``face_counts`` (decreasing, each >= 2) or ``levels`` (>= 1) predicted counts.
     Optionally writes all levels to ``gltf_path`` (.glb or .gltf, with ``MSFT_lod``).
-    ``detector`` names the interest-point detector (see :func:`detect`). Returns a
-    list of LodLevel.
+    Returns a list of LodLevel.
 
-    >>> lods = densify.build_lods(mesh, face_counts=[500, 250], nodes=40)
+    >>> lods = densify.build_lods(mesh, face_counts=[500, 250])
     >>> [lv.faces <= lv.target_faces for lv in lods], lods[0].mesh.face_count == lods[0].faces
     ([True, True], True)
     """
     m = _mesh(mesh, "mesh")
     if not isinstance(detector, str) or detector not in _lib.DETECTORS:
         raise ValueError("detector must be one of %s, got %r" % (sorted(_lib.DETECTORS), detector))
+    if not isinstance(preserve, str) or preserve not in _lib.PRESERVE:
+        raise ValueError("preserve must be one of %s, got %r" % (sorted(_lib.PRESERVE), preserve))
+    if not isinstance(weight_source, str) or weight_source not in _lib.WEIGHT_SOURCES:
+        raise ValueError(
+            "weight_source must be one of %s, got %r" % (sorted(_lib.WEIGHT_SOURCES), weight_source)
+        )
     o = lib.densify_lod_options_default()
     o.detector = _lib.DETECTORS[detector]
+    o.preserve = _lib.PRESERVE[preserve]
+    o.weight_strength = _float(weight_strength, "weight_strength", 0.0, 1e6)
+    o.weight_radius = _float(weight_radius, "weight_radius", 0.0, lo_open=True)
+    o.weight_source = _lib.WEIGHT_SOURCES[weight_source]
     o.level_count = _int(levels, "levels", 1)
     if rings is not None:
         o.rings = _int(rings, "rings", 1, _lib.U32_MAX)

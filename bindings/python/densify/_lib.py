@@ -253,6 +253,10 @@ class LodOptions(ctypes.Structure):
         ("progress", PROGRESS_FN),
         ("progress_user_data", ctypes.c_void_p),
         ("detector", ctypes.c_uint32),
+        ("preserve", ctypes.c_uint32),
+        ("weight_strength", ctypes.c_double),
+        ("weight_radius", ctypes.c_double),
+        ("weight_source", ctypes.c_uint32),
     ]
 
 
@@ -280,7 +284,9 @@ def field_names(struct: Any) -> List[str]:
 
 BUFFER_POSITIONS, BUFFER_NORMALS, BUFFER_UVS = 0, 1, 2
 ORIGIN_VERTICES, ORIGIN_FACES, ORIGIN_FROZEN_FACES = 0, 1, 2
-DETECTORS = {"ng": 0, "random": 1, "ms": 2, "sp": 3, "3dh": 4, "3ds": 5, "sdc": 6, "hks": 7}
+DETECTORS = {"ng": 0, "random": 1, "ms": 2, "sp": 3, "3dh": 4, "3ds": 5, "sdc": 6, "hks": 7, "learned": 8}
+PRESERVE = {"weight": 0, "freeze": 1, "none": 2}
+WEIGHT_SOURCES = {"field": 0, "points": 1}
 
 lib, path = load()
 st = ctypes.c_int

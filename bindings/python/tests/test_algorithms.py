@@ -135,7 +135,7 @@ def test_progress_can_cancel_and_exceptions_propagate():
 def test_lod_set_with_given_counts(tmp_path):
     m = grid(60, bump=0.2)  # 6962 faces
     levels = densify.build_lods(m, face_counts=[3000, 2000, 1200], rings=1, nodes=30, seed=2,
-                                gltf_path=tmp_path / "lods.glb")
+                                gltf_path=tmp_path / "lods.glb", detector="ng", preserve="freeze")
     assert [lv.target_faces for lv in levels] == [3000, 2000, 1200]
     for lv in levels:
         assert lv.target_faces - 2 <= lv.faces <= lv.target_faces
@@ -146,6 +146,23 @@ def test_lod_set_with_given_counts(tmp_path):
     with pytest.raises(densify.DensifyError) as e:
         densify.build_lods(m, face_counts=[2000, 3000], nodes=30)
     assert e.value.status == "DENSIFY_ERROR_INVALID_ARGUMENT"
+
+
+def test_lod_default_mode_weights_instead_of_freezing():
+    m = grid(60, bump=0.2)
+    weighted = densify.build_lods(m, face_counts=[2000, 1000])
+    plain = densify.build_lods(m, face_counts=[2000, 1000], preserve="none")
+    for w, p in zip(weighted, plain):
+        assert w.frozen_faces == 0
+        assert w.target_faces - 2 <= w.faces <= w.target_faces
+    # The weights change which edges collapse: the meshes differ from plain QEM's.
+    assert any(not np.array_equal(w.mesh.faces, p.mesh.faces) for w, p in zip(weighted, plain))
+    with pytest.raises(ValueError, match="preserve"):
+        densify.build_lods(m, face_counts=[2000], preserve="melt")
+    with pytest.raises(ValueError, match="weight_strength"):
+        densify.build_lods(m, face_counts=[2000], weight_strength=-1.0)
+    with pytest.raises(ValueError, match="weight_source"):
+        densify.build_lods(m, face_counts=[2000], weight_source="saliency")
 
 
 def test_lod_glb_carries_the_obj_materials(tmp_path):

@@ -364,7 +364,14 @@ fn average_geodesic(graph: &EdgeGraph, area: &[f64]) -> Vec<f64> {
         .map(|v| {
             let u = rng.next_f64().max(1e-300);
             let a = area[v as usize];
-            (if a > 0.0 { u.ln() / a } else { f64::NEG_INFINITY }, v)
+            (
+                if a > 0.0 {
+                    u.ln() / a
+                } else {
+                    f64::NEG_INFINITY
+                },
+                v,
+            )
         })
         .collect();
     keyed.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
@@ -444,7 +451,11 @@ mod tests {
                 });
             // The average geodesic distance to random seeds varies by their sampling.
             let tolerance = if k == g { 0.25 } else { 0.2 };
-            assert!(hi - lo < tolerance, "feature {} spreads {lo}..{hi}", names()[k]);
+            assert!(
+                hi - lo < tolerance,
+                "feature {} spreads {lo}..{hi}",
+                names()[k]
+            );
         }
         // The sphere bulges out of every neighbourhood: positive normal offset.
         assert!(f.rows.iter().all(|r| r[PER_SCALE] > 0.0));

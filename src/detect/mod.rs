@@ -41,7 +41,7 @@ pub mod sp;
 pub mod surface;
 
 use crate::{Error, Mesh, Result};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 pub use harris::{HarrisDetector, HarrisOptions};
 pub use hks::{HksDetector, HksOptions};
@@ -54,7 +54,7 @@ pub use sift::{SiftDetector, SiftOptions};
 pub use sp::{SpDetector, SpOptions};
 
 /// The result of running a detector on a mesh.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Detection {
     /// Name of the detector (`"ng"`, `"random"`, ...).
     pub detector: String,

@@ -23,11 +23,12 @@
 //! - Radii: r = i/200 for i = 0..=24 (0 to 0.12 in steps of 0.005).
 
 pub mod roi;
+pub mod study;
 
 pub use crate::detect::surface::EdgeGraph;
 use crate::detect::Detector;
 use crate::{Error, Mesh, Result};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The benchmark's localisation radii: 0 to 0.12 of the diameter in steps of 0.005.
@@ -85,7 +86,7 @@ pub fn parse_ground_truth(
 }
 
 /// FNE, FPE and WME of one model at every radius.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Scores {
     /// Number of ground-truth points N_G.
     pub ground_truth: usize,
@@ -174,7 +175,7 @@ pub fn evaluate(
 }
 
 /// Which subject group's ground truth to use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Dataset {
     /// 24 models, 23 subjects.
     A,
@@ -201,6 +202,24 @@ pub struct ModelFiles {
     pub mesh: PathBuf,
     /// `ground_truth/<dataset>/<name>.txt`.
     pub ground_truth: PathBuf,
+}
+
+impl ModelFiles {
+    /// The model's ground-truth points of `sigma_index` with at least `min_subjects`
+    /// marks, checked against its `vertex_count` vertices ([`parse_ground_truth`]).
+    pub fn ground_truth_points(
+        &self,
+        sigma_index: u32,
+        min_subjects: u32,
+        vertex_count: usize,
+    ) -> Result<Vec<GtPoint>> {
+        let text = std::fs::read_to_string(&self.ground_truth).map_err(|e| Error::Io {
+            path: self.ground_truth.clone(),
+            source: e,
+        })?;
+        parse_ground_truth(&text, sigma_index, min_subjects, vertex_count)
+            .map_err(|e| Error::input(format!("{}: {e}", self.ground_truth.display())))
+    }
 }
 
 /// The models of `dir` that have ground truth for `dataset`, sorted by name.
@@ -327,17 +346,11 @@ pub fn run(
     let mut skipped = Vec::new();
     for m in &models {
         let mesh = read(&m.mesh)?;
-        let text = std::fs::read_to_string(&m.ground_truth).map_err(|e| Error::Io {
-            path: m.ground_truth.clone(),
-            source: e,
-        })?;
-        let gt = parse_ground_truth(
-            &text,
+        let gt = m.ground_truth_points(
             options.sigma_index,
             options.min_subjects,
             mesh.positions.len(),
-        )
-        .map_err(|e| Error::input(format!("{}: {e}", m.ground_truth.display())))?;
+        )?;
         if gt.is_empty() {
             skipped.push(m.name.clone());
             continue;

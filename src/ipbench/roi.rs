@@ -18,13 +18,13 @@
 //!   models their geometric means, the worst ROI ratio, and the number of levels whose
 //!   ROI error is above plain's.
 
-use super::{list_models, parse_ground_truth, Dataset};
+use super::{list_models, Dataset};
 use crate::detect::Detection;
-use crate::lod::builder::{self, LodOptions, Preserve};
+use crate::lod::builder::{self, LodOptions, LodSet, Preserve};
 use crate::lod::predictor::Predictor;
 use crate::metro::{MetroOptions, MetroSampling, Reference, Region};
 use crate::{Error, Mesh, Result};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Settings of the measure.
@@ -62,7 +62,7 @@ impl Default for RoiOptions {
 }
 
 /// Forward mean errors relative to the diagonal.
-#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 pub struct Errors {
     /// Inside the ROI.
     pub roi: f64,
@@ -71,7 +71,7 @@ pub struct Errors {
 }
 
 /// One level of one model.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct LevelRoi {
     /// Level index, 0 = finest.
     pub level: usize,
@@ -92,7 +92,7 @@ pub struct LevelRoi {
 }
 
 /// One model.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct ModelRoi {
     /// Model name.
     pub model: String,
@@ -111,7 +111,7 @@ pub struct ModelRoi {
 }
 
 /// Over every level of every model.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct RoiSummary {
     /// Models measured.
     pub models: usize,
@@ -211,6 +211,10 @@ pub fn measure(
     Ok((share, out))
 }
 
+fn meshes(s: &LodSet) -> Vec<&Mesh> {
+    s.levels.iter().map(|l| &l.result.mesh).collect()
+}
+
 fn ratio(a: f64, b: f64) -> f64 {
     if b > 0.0 {
         a / b
@@ -258,17 +262,11 @@ pub fn run(
     for (i, m) in models.iter().enumerate() {
         progress(&m.name, i, n);
         let mesh = read(&m.mesh)?;
-        let text = std::fs::read_to_string(&m.ground_truth).map_err(|e| Error::Io {
-            path: m.ground_truth.clone(),
-            source: e,
-        })?;
-        let gt = parse_ground_truth(
-            &text,
+        let gt = m.ground_truth_points(
             options.sigma_index,
             options.min_subjects,
             mesh.positions.len(),
-        )
-        .map_err(|e| Error::input(format!("{}: {e}", m.ground_truth.display())))?;
+        )?;
         if gt.is_empty() {
             skipped.push(m.name.clone());
             continue;
@@ -285,61 +283,23 @@ pub fn run(
         let set = builder::build(&mesh, &opts, predictor, &mut |_| true).map_err(named)?;
         let seconds = t0.elapsed().as_secs_f64();
         let faces: Vec<usize> = set.levels.iter().map(|l| l.spec.faces).collect();
-        let plain_opts = LodOptions {
-            faces: Some(faces.clone()),
-            rings: Some(vec![0]),
-            detection: Some(Detection::from_vertices(&mesh, &[]).map_err(named)?),
-            preserve: Preserve::None,
-            ..lod.clone()
-        };
+        let plain_opts = plain_options(&mesh, &faces, lod).map_err(named)?;
         let plain = builder::build(&mesh, &plain_opts, predictor, &mut |_| true).map_err(named)?;
-        let centers: Vec<[f32; 3]> = gt
-            .iter()
-            .map(|g| mesh.positions[g.vertex as usize])
-            .collect();
-        let (share, errs) = measure(
+        let centers = centres(&mesh, &gt);
+        let mut model = compare(
+            &m.name,
             &mesh,
             &centers,
             options.radius,
             options.samples,
-            &set.levels
-                .iter()
-                .map(|l| &l.result.mesh)
-                .collect::<Vec<_>>(),
-            &plain
-                .levels
-                .iter()
-                .map(|l| &l.result.mesh)
-                .collect::<Vec<_>>(),
+            &set,
+            &plain,
         )
         .map_err(named)?;
-        let levels = errs
-            .iter()
-            .enumerate()
-            .map(|(k, [a, b])| LevelRoi {
-                level: k,
-                faces: faces[k],
-                faces_out: [
-                    set.levels[k].result.faces_out,
-                    plain.levels[k].result.faces_out,
-                ],
-                frozen_faces: set.levels[k].result.frozen_faces,
-                lod: *a,
-                plain: *b,
-                roi_ratio: ratio(a.roi, b.roi),
-                global_ratio: ratio(a.global, b.global),
-            })
-            .collect();
+        model.ground_truth = gt.len();
+        model.seconds = seconds;
         log::info!("{}: measured in {:.2} s", m.name, seconds);
-        out.push(ModelRoi {
-            model: m.name.clone(),
-            faces: mesh.face_count(),
-            ground_truth: gt.len(),
-            interest_points: set.detection.vertices.len(),
-            roi_share: share,
-            seconds,
-            levels,
-        });
+        out.push(model);
     }
     let summary = summarise(&out);
     Ok(RoiReport {
@@ -348,6 +308,72 @@ pub fn run(
         models: out,
         skipped,
         summary,
+    })
+}
+
+/// The reference of the measure for a set whose levels have `faces`: the same builder
+/// settings with [`Preserve::None`], ring 0 and no interest points.
+pub fn plain_options(mesh: &Mesh, faces: &[usize], lod: &LodOptions) -> Result<LodOptions> {
+    Ok(LodOptions {
+        faces: Some(faces.to_vec()),
+        rings: Some(vec![0]),
+        detection: Some(Detection::from_vertices(mesh, &[])?),
+        preserve: Preserve::None,
+        ..lod.clone()
+    })
+}
+
+/// The positions of the ground-truth points: the centres of the ROI.
+pub fn centres(mesh: &Mesh, gt: &[super::GtPoint]) -> Vec<[f32; 3]> {
+    gt.iter()
+        .map(|g| mesh.positions[g.vertex as usize])
+        .collect()
+}
+
+/// Measures the built `set` of `original` against `plain` (built with
+/// [`plain_options`] at the set's face counts) inside the ROI around `centers`
+/// ([`measure`]), level by level. `ground_truth` and `seconds` of the result are left
+/// at 0 for the caller.
+pub fn compare(
+    model: &str,
+    original: &Mesh,
+    centers: &[[f32; 3]],
+    radius: f64,
+    samples: u64,
+    set: &LodSet,
+    plain: &LodSet,
+) -> Result<ModelRoi> {
+    let (share, errs) = measure(
+        original,
+        centers,
+        radius,
+        samples,
+        &meshes(set),
+        &meshes(plain),
+    )?;
+    let levels = errs
+        .iter()
+        .zip(set.levels.iter().zip(&plain.levels))
+        .enumerate()
+        .map(|(k, ([a, b], (l, p)))| LevelRoi {
+            level: k,
+            faces: l.spec.faces,
+            faces_out: [l.result.faces_out, p.result.faces_out],
+            frozen_faces: l.result.frozen_faces,
+            lod: *a,
+            plain: *b,
+            roi_ratio: ratio(a.roi, b.roi),
+            global_ratio: ratio(a.global, b.global),
+        })
+        .collect();
+    Ok(ModelRoi {
+        model: model.to_string(),
+        faces: original.face_count(),
+        ground_truth: 0,
+        interest_points: set.detection.vertices.len(),
+        roi_share: share,
+        seconds: 0.0,
+        levels,
     })
 }
 

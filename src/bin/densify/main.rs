@@ -12,6 +12,7 @@ mod metro;
 mod render;
 mod roi;
 mod simplify;
+mod study;
 mod train;
 mod train_detector;
 
@@ -42,6 +43,9 @@ enum Command {
     /// Error of LOD sets where people look (the benchmark's marked regions) against
     /// plain quadric simplification at the same face counts.
     Roi(roi::Args),
+    /// The detector study: error over the paper's levels, interest points, ring sizes,
+    /// error where people look and benchmark scores, per detector.
+    Study(study::Args),
     /// Render a mesh (or a contact sheet of an LOD set) to a PNG, without a GPU.
     Render(render::Args),
     /// Simplify a mesh to a face budget by quadric edge collapse, keeping the n-ring
@@ -69,6 +73,7 @@ fn main() -> ExitCode {
         Command::Metro(a) => metro::run(a),
         Command::Roi(a) => roi::run(a),
         Command::Simplify(a) => simplify::run(a),
+        Command::Study(a) => study::run(a),
         Command::Render(a) => render::run(a),
     };
     match result {

@@ -247,6 +247,12 @@ pub fn run(
     if options.samples == 0 {
         return Err(Error::input("samples: at least one Metro sample is needed"));
     }
+    if !(options.roi_radius > 0.0 && options.roi_radius.is_finite()) {
+        return Err(Error::input(format!(
+            "ROI radius must be a positive fraction of the diagonal, got {}",
+            options.roi_radius
+        )));
+    }
     let detectors = select_detectors(&options.detectors)?;
     let mut models = list_models(dir, options.dataset)?;
     if !options.models.is_empty() {

@@ -148,7 +148,7 @@ fn verdict(rankings: &[Ranking], who: &str) -> String {
     )
 }
 
-/// The Markdown report; figures are referenced by the file names [`write`] uses.
+/// The Markdown report; figures are referenced by the file names [`write()`] uses.
 pub fn markdown(report: &StudyReport) -> String {
     let o = &report.options;
     let rankings = rankings(report);

@@ -237,5 +237,21 @@ fn rankings_order_detectors_and_leave_out_plain() {
         &|_| {}
     )
     .is_err());
+    for bad in [
+        StudyOptions {
+            samples: 0,
+            ..options.clone()
+        },
+        StudyOptions {
+            roi_radius: f64::NAN,
+            ..options.clone()
+        },
+        StudyOptions {
+            detectors: vec!["ng".into(), "nope".into()],
+            ..options.clone()
+        },
+    ] {
+        assert!(run(&dir, &bad, &|_| {}).is_err());
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -265,6 +265,22 @@ pub fn list_models(dir: &Path, dataset: Dataset) -> Result<Vec<ModelFiles>> {
     Ok(out)
 }
 
+/// The models of `dir` with ground truth for `dataset` ([`list_models`]), only those
+/// named in `names` when it is not empty; a name without a model is an error.
+pub fn select_models(dir: &Path, dataset: Dataset, names: &[String]) -> Result<Vec<ModelFiles>> {
+    let mut models = list_models(dir, dataset)?;
+    if let Some(m) = names.iter().find(|m| !models.iter().any(|f| &f.name == *m)) {
+        return Err(Error::input(format!(
+            "{}: no model {m:?} with ground truth",
+            dir.display()
+        )));
+    }
+    if !names.is_empty() {
+        models.retain(|f| names.contains(&f.name));
+    }
+    Ok(models)
+}
+
 /// Benchmark settings.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchOptions {

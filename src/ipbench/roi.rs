@@ -18,7 +18,7 @@
 //!   models their geometric means, the worst ROI ratio, and the number of levels whose
 //!   ROI error is above plain's.
 
-use super::{list_models, Dataset};
+use super::{select_models, Dataset};
 use crate::detect::Detection;
 use crate::lod::builder::{self, LodOptions, LodSet, Preserve};
 use crate::lod::predictor::Predictor;
@@ -242,20 +242,7 @@ pub fn run(
     detect: Option<&DetectFn>,
     progress: &mut dyn FnMut(&str, usize, usize),
 ) -> Result<RoiReport> {
-    let mut models = list_models(dir, options.dataset)?;
-    if !options.models.is_empty() {
-        if let Some(m) = options
-            .models
-            .iter()
-            .find(|m| !models.iter().any(|f| &f.name == *m))
-        {
-            return Err(Error::input(format!(
-                "{}: no model {m:?} with ground truth",
-                dir.display()
-            )));
-        }
-        models.retain(|f| options.models.contains(&f.name));
-    }
+    let models = select_models(dir, options.dataset, &options.models)?;
     let mut out = Vec::new();
     let mut skipped = Vec::new();
     let n = models.len();

@@ -6,6 +6,31 @@ use densify::ipbench::{self, BenchOptions, Dataset};
 use densify::Result;
 use std::path::PathBuf;
 
+/// Which ground truth of the benchmark to use (shared by `ipbench`, `roi` and `study`).
+#[derive(clap::Args, Clone)]
+pub struct GroundTruthArgs {
+    /// Ground-truth set.
+    #[arg(long, default_value = "B", value_parser = ["A", "B"])]
+    pub dataset: String,
+    /// σ level 0..=9 (σ = 0.01·(index + 1) of the diameter).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(0..=9))]
+    pub sigma_index: u32,
+    /// Least number of subjects n whose marks make a ground-truth point.
+    #[arg(long, default_value_t = 8)]
+    pub min_subjects: u32,
+}
+
+impl GroundTruthArgs {
+    /// The ground-truth set.
+    pub fn dataset(&self) -> Dataset {
+        if self.dataset == "A" {
+            Dataset::A
+        } else {
+            Dataset::B
+        }
+    }
+}
+
 #[derive(clap::Args)]
 pub struct Args {
     /// Benchmark folder with models/*.off and ground_truth/{A,B}/*.txt.
@@ -14,15 +39,8 @@ pub struct Args {
     /// each model in turn.
     #[arg(long, default_value = "ng", value_delimiter = ',')]
     detector: Vec<String>,
-    /// Ground-truth set.
-    #[arg(long, default_value = "B", value_parser = ["A", "B"])]
-    dataset: String,
-    /// σ level 0..=9 (σ = 0.01·(index + 1) of the diameter).
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(0..=9))]
-    sigma_index: u32,
-    /// Least number of subjects n whose marks make a ground-truth point.
-    #[arg(long, default_value_t = 8)]
-    min_subjects: u32,
+    #[command(flatten)]
+    ground_truth: GroundTruthArgs,
     #[command(flatten)]
     opts: DetectorArgs,
     /// Print the full report as JSON.
@@ -31,14 +49,11 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    let gt = &args.ground_truth;
     let options = BenchOptions {
-        dataset: if args.dataset == "A" {
-            Dataset::A
-        } else {
-            Dataset::B
-        },
-        sigma_index: args.sigma_index,
-        min_subjects: args.min_subjects,
+        dataset: gt.dataset(),
+        sigma_index: gt.sigma_index,
+        min_subjects: gt.min_subjects,
         radii: ipbench::default_radii(),
     };
     let opts = args.opts.clone();
@@ -59,9 +74,9 @@ pub fn run(args: Args) -> Result<()> {
     let pick = [6usize, 10, 16]; // r = 0.03, 0.05, 0.08
     println!(
         "dataset {} sigma_index {} n >= {}: {} models ({} skipped: empty ground truth)",
-        args.dataset,
-        args.sigma_index,
-        args.min_subjects,
+        gt.dataset,
+        gt.sigma_index,
+        gt.min_subjects,
         report.summaries.first().map(|s| s.models).unwrap_or(0),
         report.skipped.len()
     );

@@ -2,10 +2,10 @@
 //! where people look (the benchmark's human-marked regions) against plain quadric
 //! simplification at the same face counts.
 
+use crate::ipbench::GroundTruthArgs;
 use densify::detect::learned::{LearnedDetector, LearnedOptions, Scorer};
 use densify::detect::{Detection, Detector, DetectorSpec};
 use densify::ipbench::roi::{self, RoiOptions};
-use densify::ipbench::Dataset;
 use densify::lod::settings::LodSettings;
 use densify::Result;
 use std::path::PathBuf;
@@ -14,15 +14,8 @@ use std::path::PathBuf;
 pub struct Args {
     /// Benchmark folder with models/*.off and ground_truth/{A,B}/*.txt.
     dir: PathBuf,
-    /// Ground-truth set.
-    #[arg(long, default_value = "B", value_parser = ["A", "B"])]
-    dataset: String,
-    /// σ level 0..=9 of the ground truth.
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(0..=9))]
-    sigma_index: u32,
-    /// Least number of subjects behind a ground-truth point.
-    #[arg(long, default_value_t = 8)]
-    min_subjects: u32,
+    #[command(flatten)]
+    ground_truth: GroundTruthArgs,
     /// ROI radius around each ground-truth point, as a fraction of the diagonal.
     #[arg(long, default_value_t = 0.03)]
     radius: f64,
@@ -50,13 +43,9 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<()> {
     let options = RoiOptions {
-        dataset: if args.dataset == "A" {
-            Dataset::A
-        } else {
-            Dataset::B
-        },
-        sigma_index: args.sigma_index,
-        min_subjects: args.min_subjects,
+        dataset: args.ground_truth.dataset(),
+        sigma_index: args.ground_truth.sigma_index,
+        min_subjects: args.ground_truth.min_subjects,
         radius: args.radius,
         samples: args.samples,
         oracle: args.oracle,

@@ -34,7 +34,7 @@ pub mod plot;
 pub mod report;
 
 use super::roi::{self, ModelRoi, RoiSummary};
-use super::{evaluate, list_models, Dataset, EdgeGraph, ModelFiles, Scores};
+use super::{evaluate, select_models, Dataset, EdgeGraph, ModelFiles, Scores};
 use crate::detect::{Detection, DetectorSpec, DETECTORS};
 use crate::lod::builder::{self, LodOptions, LodSet, Preserve};
 use crate::lod::levels::round_even;
@@ -254,20 +254,7 @@ pub fn run(
         )));
     }
     let detectors = select_detectors(&options.detectors)?;
-    let mut models = list_models(dir, options.dataset)?;
-    if !options.models.is_empty() {
-        if let Some(m) = options
-            .models
-            .iter()
-            .find(|m| !models.iter().any(|f| &f.name == *m))
-        {
-            return Err(Error::input(format!(
-                "{}: no model {m:?} with ground truth",
-                dir.display()
-            )));
-        }
-        models.retain(|f| options.models.contains(&f.name));
-    }
+    let models = select_models(dir, options.dataset, &options.models)?;
     if let Some(c) = &options.cache {
         std::fs::create_dir_all(c).map_err(|e| Error::Io {
             path: c.clone(),

@@ -147,4 +147,19 @@ mod tests {
         assert_eq!(add_scaled(x, 2.0, y), [1.0, 2.0, 0.0]);
         assert_eq!(dvec([0.5, -1.0, 2.0]), [0.5, -1.0, 2.0]);
     }
+
+    #[test]
+    fn sym3_eigen_values_of_known_matrices() {
+        // [[2,1,0],[1,2,0],[0,0,5]] has eigenvalues 1, 3, 5.
+        let (ev, _) = sym3_eigen([[2.0, 1.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 5.0]]);
+        for (e, want) in ev.iter().zip([1.0, 3.0, 5.0]) {
+            assert!((e - want).abs() < 1e-12, "{ev:?}");
+        }
+        // [[2,-1,0],[-1,2,-1],[0,-1,2]]: 2−√2, 2, 2+√2.
+        let (ev, _) = sym3_eigen([[2.0, -1.0, 0.0], [-1.0, 2.0, -1.0], [0.0, -1.0, 2.0]]);
+        let s = 2f64.sqrt();
+        for (e, want) in ev.iter().zip([2.0 - s, 2.0, 2.0 + s]) {
+            assert!((e - want).abs() < 1e-12, "{ev:?}");
+        }
+    }
 }

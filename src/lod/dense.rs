@@ -1,12 +1,10 @@
 //! Small dense linear algebra: Cholesky solve of a symmetric positive definite system
-//! and the eigenvalues of a symmetric 3×3 matrix.
+//! (the eigenvalues of 3×3 covariances are `geom::sym3_eigen`'s).
 //!
 //! The systems here are at most a few dozen unknowns (ridge regression on a mesh
-//! descriptor) and 3×3 covariance matrices, so a textbook implementation is enough
-//! and avoids a linear-algebra dependency. Cholesky: Golub & Van Loan, *Matrix
-//! Computations* (4th ed.), Algorithm 4.2.1. Eigenvalues: cyclic Jacobi rotations
-//! (ibid., Algorithm 8.5.3), which converge quadratically and are exact to rounding
-//! for 3×3.
+//! descriptor), so a textbook implementation is enough and avoids a linear-algebra
+//! dependency. Cholesky: Golub & Van Loan, *Matrix Computations* (4th ed.),
+//! Algorithm 4.2.1.
 
 /// Solves `A x = b` for symmetric positive definite `A` (row-major `n × n`, only the
 /// lower triangle is read). Returns `None` if `A` is not positive definite.
@@ -49,42 +47,6 @@ pub fn cholesky_solve(a: &[f64], n: usize, b: &[f64]) -> Option<Vec<f64>> {
     Some(y)
 }
 
-/// Eigenvalues of a symmetric 3×3 matrix, sorted in decreasing order.
-pub fn symmetric_eigenvalues3(m: [[f64; 3]; 3]) -> [f64; 3] {
-    let mut a = m;
-    for _sweep in 0..50 {
-        let off = a[0][1].powi(2) + a[0][2].powi(2) + a[1][2].powi(2);
-        let scale = a[0][0].powi(2) + a[1][1].powi(2) + a[2][2].powi(2);
-        if off <= 1e-30 * scale.max(1e-300) {
-            break;
-        }
-        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
-            if a[p][q] == 0.0 {
-                continue;
-            }
-            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-            let t = if theta == 0.0 { 1.0 } else { t };
-            let c = 1.0 / (t * t + 1.0).sqrt();
-            let s = t * c;
-            // A ← Jᵀ A J with the rotation J in the (p, q) plane.
-            for row in a.iter_mut() {
-                let (akp, akq) = (row[p], row[q]);
-                row[p] = c * akp - s * akq;
-                row[q] = s * akp + c * akq;
-            }
-            let (rp, rq) = (a[p], a[q]);
-            for k in 0..3 {
-                a[p][k] = c * rp[k] - s * rq[k];
-                a[q][k] = s * rp[k] + c * rq[k];
-            }
-        }
-    }
-    let mut ev = [a[0][0], a[1][1], a[2][2]];
-    ev.sort_by(|x, y| y.total_cmp(x));
-    ev
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -102,20 +64,5 @@ mod tests {
     #[test]
     fn cholesky_rejects_an_indefinite_matrix() {
         assert!(cholesky_solve(&[1.0, 2.0, 2.0, 1.0], 2, &[1.0, 1.0]).is_none());
-    }
-
-    #[test]
-    fn eigenvalues_of_a_known_matrix() {
-        // [[2,1,0],[1,2,0],[0,0,5]] has eigenvalues 5, 3, 1.
-        let ev = symmetric_eigenvalues3([[2.0, 1.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 5.0]]);
-        for (e, want) in ev.iter().zip([5.0, 3.0, 1.0]) {
-            assert!((e - want).abs() < 1e-12, "{ev:?}");
-        }
-        // [[2,-1,0],[-1,2,-1],[0,-1,2]]: 2+√2, 2, 2−√2.
-        let ev = symmetric_eigenvalues3([[2.0, -1.0, 0.0], [-1.0, 2.0, -1.0], [0.0, -1.0, 2.0]]);
-        let s = 2f64.sqrt();
-        for (e, want) in ev.iter().zip([2.0 + s, 2.0, 2.0 - s]) {
-            assert!((e - want).abs() < 1e-12, "{ev:?}");
-        }
     }
 }

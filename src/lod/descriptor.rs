@@ -32,8 +32,7 @@
 //! (plain-simplification error at two counts) are left out: they would cost two
 //! extra simplifications per prediction.
 
-use super::dense::symmetric_eigenvalues3;
-use crate::geom::{cross, dot, norm, sub};
+use crate::geom::{cross, dot, norm, sub, sym3_eigen};
 use crate::learn::rng::SplitMix64;
 use crate::mesh::{frozen_faces, Topology};
 use crate::{Error, Mesh, Result};
@@ -232,7 +231,9 @@ fn pca_ratios(pos: &[[f64; 3]], faces: &[[u32; 3]], areas: &[f64], area: f64) ->
             }
         }
     }
-    let ev = symmetric_eigenvalues3(cov);
+    // Eigenvalues in decreasing order.
+    let (ascending, _) = sym3_eigen(cov);
+    let ev = [ascending[2], ascending[1], ascending[0]];
     if ev[0] <= 0.0 {
         return (0.0, 0.0);
     }

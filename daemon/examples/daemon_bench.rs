@@ -150,7 +150,8 @@ fn latency() {
     let mut direct = Vec::new();
     for _ in 0..reps {
         let t0 = Instant::now();
-        let src = SourceMesh::from_bytes(&file, Path::new("t.obj")).unwrap();
+        let src = SourceMesh::from_bytes(&file, Path::new("t.obj"), LodSettings::default().format)
+            .unwrap();
         build_folder(&src, &LodSettings::default(), &dir, None, &mut |_| true).unwrap();
         direct.push(t0.elapsed().as_secs_f64());
     }

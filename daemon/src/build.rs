@@ -213,8 +213,8 @@ pub fn build(ctx: &Context, root: &Root, rel: &RelPath) -> Result<Outcome, JobEr
         }
     };
     remove_temporaries(&dir);
-    let mut source =
-        SourceMesh::from_bytes(&bytes, &src).map_err(|e| fail(root, rel, e.to_string()))?;
+    let mut source = SourceMesh::from_bytes(&bytes, &src, ctx.config.lod.format)
+        .map_err(|e| fail(root, rel, e.to_string()))?;
     drop(bytes);
     source.name = name.clone();
     if source.mesh.face_count() > limits.max_faces {

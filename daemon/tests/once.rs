@@ -50,6 +50,7 @@ fn once_builds_what_densify_lod_writes_and_a_restart_builds_nothing() {
     let mut source = densify::lod::settings::SourceMesh::from_bytes(
         &chair,
         std::path::Path::new("assets/props/chair.obj"),
+        settings.format,
     )
     .unwrap();
     source.name = "assets/props/chair.obj".into();

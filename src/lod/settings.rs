@@ -266,29 +266,37 @@ pub struct SourceMesh {
     /// For an OBJ file: its folder and its `mtllib` names, whose libraries (and
     /// textures) are copied beside the levels.
     material_libraries: Option<(PathBuf, Vec<String>)>,
-    /// The materials glTF output carries (an OBJ's MTL converted, a glTF's own).
+    /// The materials glTF output carries (an OBJ's MTL converted, a glTF's own); empty
+    /// when read for OBJ output, which copies the MTL libraries instead.
     materials: Materials,
 }
 
 impl SourceMesh {
-    /// Reads and parses a mesh file.
-    pub fn read(path: &Path) -> Result<SourceMesh> {
+    /// Reads and parses a mesh file, to be written as `output` (see
+    /// [`SourceMesh::from_bytes`]).
+    pub fn read(path: &Path, output: OutputFormat) -> Result<SourceMesh> {
         let bytes = std::fs::read(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
             source,
         })?;
-        SourceMesh::from_bytes(&bytes, path)
+        SourceMesh::from_bytes(&bytes, path, output)
     }
 
     /// Parses the bytes of the file at `path` (its format from the bytes and the
-    /// extension; its name, stem, external buffers, materials and material libraries
-    /// from the path). A mesh without faces is refused, naming the file.
-    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<SourceMesh> {
+    /// extension; its name, stem, external buffers and material libraries from the
+    /// path). For glTF or GLB `output`, which carries them, the materials are read
+    /// too (an MTL parsed, its images loaded; a malformed MTL is an error); OBJ output
+    /// copies the libraries as they are. A mesh without faces is refused, naming the
+    /// file.
+    pub fn from_bytes(bytes: &[u8], path: &Path, output: OutputFormat) -> Result<SourceMesh> {
         let mesh = crate::mesh::io::read_file_bytes(bytes, path)?;
         if let Some(f) = crate::mesh::no_faces(&mesh) {
             return Err(Error::input(format!("{}: {f}", path.display())));
         }
-        let materials = crate::mesh::io::read_materials(path, bytes)?;
+        let materials = match output {
+            OutputFormat::Glb | OutputFormat::Gltf => crate::mesh::io::read_materials(path, bytes)?,
+            OutputFormat::Obj => Materials::default(),
+        };
         let stem = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())

@@ -32,7 +32,7 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     args.settings.validate()?;
     let source = match &args.mesh {
-        Some(p) => SourceMesh::read(p)?,
+        Some(p) => SourceMesh::read(p, args.settings.format)?,
         None => SourceMesh::sample(),
     };
     let bar = if std::io::stderr().is_terminal() {

@@ -1,23 +1,27 @@
 //! Simplification benchmark against meshoptimizer, same meshes, targets and run.
 //!
-//! `cargo bench --bench simplify -- [--reps N] [--meshes a,b,...] [--frozen] [--scaling]`
+//! `cargo bench --bench simplify -- [--reps N] [--meshes a,b,...] [--frozen]
+//! [--scaling [--threads 1,2]]`
 //!
 //! For each mesh of /work/shared/meshes (skipped when absent) and each target (10 %,
 //! 1 % and 1500 faces) it runs, interleaved and repeated (median time):
 //! - `densify`: [`densify::simplify::simplify`] (validation and topology included);
 //! - `mo`: meshopt `simplify` (vertices stay at input positions);
-//! - `mo_upd`: meshopt `simplify_with_update` (optimal placement).
+//! - `mo_upd`: meshopt `simplify_with_update` (optimal placement);
+//! - `densify_1p`: densify in one piece ([`Partition::OFF`]: no parallel blocks).
 //!
 //! Quality = forward Metro mean error (original → simplified, relative to the
 //! original's bounding-box diagonal) with `densify::metro`, plus the forward max.
 //! With `--frozen` the n-ring faces (ring 2) of deterministic seed vertices are frozen,
 //! about 20 % of the target budget; meshopt gets their vertices locked. With
-//! `--scaling`, times a loop-subdivided-like refinement of the kitten at 100k, 400k
-//! and 1.6M faces to 10 %.
+//! `--scaling`, the bunny and the kitten subdivided 1-to-4 twice with the new midpoints
+//! lifted off their faces ([`densify::mesh::shapes::subdivide_lifted`], seeded), to
+//! 10 % and 1 %: densify on 1 and 2 threads (and `--threads a,b,..`), in one piece,
+//! and `simplify_with_update`, with the forward Metro mean error of each.
 
 use densify::mesh::{frozen_faces, io, Topology};
 use densify::metro::{MetroOptions, Reference};
-use densify::simplify::{simplify, SimplifyOptions};
+use densify::simplify::{simplify, Partition, SimplifyOptions};
 use densify::Mesh;
 use meshopt::{SimplifyOptions as MoOpts, SimplifyVertex, VertexDataAdapter};
 use std::path::Path;
@@ -159,7 +163,13 @@ fn main() {
         .map(|s| s.split(',').map(str::to_string).collect());
     let frozen_mode = args.iter().any(|a| a == "--frozen");
     if args.iter().any(|a| a == "--scaling") {
-        scaling(reps);
+        let threads: Vec<usize> = args
+            .iter()
+            .position(|a| a == "--threads")
+            .and_then(|i| args.get(i + 1))
+            .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
+            .unwrap_or_else(|| vec![1, 2]);
+        scaling(reps, &threads);
         return;
     }
     let dir = Path::new("/work/shared/meshes");
@@ -209,8 +219,12 @@ fn main() {
                 })
                 .collect();
             let opts = SimplifyOptions::default().faces(target);
-            let mut times = [Vec::new(), Vec::new(), Vec::new()];
-            let mut outs: [Option<Mesh>; 3] = [None, None, None];
+            let one_piece = SimplifyOptions {
+                partition: Partition::OFF,
+                ..opts.clone()
+            };
+            let mut times = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
+            let mut outs: [Option<Mesh>; 4] = [None, None, None, None];
             for _ in 0..reps {
                 let t = Instant::now();
                 let o = simplify(&m, &frozen, &opts).unwrap();
@@ -224,9 +238,14 @@ fn main() {
                 let o = mo_update(&m, target, frozen_mode.then_some(&lock_v[..]));
                 times[2].push(t.elapsed().as_secs_f64() * 1e3);
                 outs[2] = Some(o);
+                let t = Instant::now();
+                let o = simplify(&m, &frozen, &one_piece).unwrap();
+                times[3].push(t.elapsed().as_secs_f64() * 1e3);
+                outs[3] = Some(o.mesh);
             }
             let mut rows = Vec::new();
-            for (k, peer) in ["densify", "mo", "mo_upd"].into_iter().enumerate() {
+            let peers = ["densify", "mo", "mo_upd", "densify_1p"];
+            for (k, peer) in peers.into_iter().enumerate() {
                 let out = outs[k].take().unwrap();
                 let r = reference.compare(&out, &metro_opts).unwrap();
                 rows.push(Row {
@@ -255,35 +274,82 @@ fn main() {
     }
 }
 
-fn scaling(reps: usize) {
-    let raw = io::read(Path::new("/work/shared/meshes/kitten.obj")).expect("kitten.obj");
-    let mut m = position_mesh(&raw);
-    // Bring it to ~100k faces first, then ×4 twice.
-    while m.faces.len() < 90_000 {
-        m = densify::mesh::shapes::subdivide(&m);
-    }
-    println!("| faces in | densify ms | mo_upd ms | ratio | densify ms / (F log2 F) ×1e6 |");
-    println!("|---|---|---|---|---|");
-    for _ in 0..3 {
-        let nf = m.faces.len();
-        let (mut a, mut b) = (Vec::new(), Vec::new());
-        for _ in 0..reps {
-            let t = Instant::now();
-            let o = simplify(&m, &[], &SimplifyOptions::default().ratio(0.1)).unwrap();
-            a.push(t.elapsed().as_secs_f64() * 1e3);
-            drop(o);
-            let t = Instant::now();
-            let o = mo_update(&m, nf / 10, None);
-            b.push(t.elapsed().as_secs_f64() * 1e3);
-            drop(o);
+fn scaling(reps: usize, threads: &[usize]) {
+    let metro_opts = MetroOptions {
+        samples: Some(300_000),
+        ..MetroOptions::default()
+    };
+    println!(
+        "| mesh | faces in | target | threads | densify ms | densify 1-piece ms | mo_upd ms | ratio | \
+         1-piece ratio | densify ms / (F log2 F) ×1e6 | mean (densify / 1-piece / mo_upd, % diag) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    for (name, file) in [("bunny", "stanford-bunny.obj"), ("kitten", "kitten.obj")] {
+        let path = Path::new("/work/shared/meshes").join(file);
+        let Ok(raw) = io::read(&path) else {
+            eprintln!("skip {file}: not readable");
+            continue;
+        };
+        let mut m = position_mesh(&raw);
+        for step in 0..=2 {
+            if step > 0 {
+                m = densify::mesh::shapes::subdivide_lifted(&m, 0.02, 17 + step);
+            }
+            let nf = m.faces.len();
+            let reference = Reference::new(&m).unwrap();
+            for target in [nf / 10, nf / 100] {
+                let mut one = Vec::new();
+                let mut mo = Vec::new();
+                let mut by_threads: Vec<Vec<f64>> = vec![Vec::new(); threads.len()];
+                let opts = SimplifyOptions::default().faces(target);
+                let one_piece = SimplifyOptions {
+                    partition: Partition::OFF,
+                    ..opts.clone()
+                };
+                let (mut out_d, mut out_1, mut out_mo) = (None, None, None);
+                for _ in 0..reps {
+                    for (k, &t) in threads.iter().enumerate() {
+                        let pool = rayon::ThreadPoolBuilder::new()
+                            .num_threads(t)
+                            .build()
+                            .unwrap();
+                        let start = Instant::now();
+                        let o = pool.install(|| simplify(&m, &[], &opts).unwrap());
+                        by_threads[k].push(start.elapsed().as_secs_f64() * 1e3);
+                        out_d = Some(o.mesh);
+                    }
+                    let start = Instant::now();
+                    let o = simplify(&m, &[], &one_piece).unwrap();
+                    one.push(start.elapsed().as_secs_f64() * 1e3);
+                    out_1 = Some(o.mesh);
+                    let start = Instant::now();
+                    let o = mo_update(&m, target, None);
+                    mo.push(start.elapsed().as_secs_f64() * 1e3);
+                    out_mo = Some(o);
+                }
+                let err = |o: Option<Mesh>| {
+                    reference
+                        .compare(&o.unwrap(), &metro_opts)
+                        .unwrap()
+                        .relative
+                        .forward
+                        .mean
+                        * 100.0
+                };
+                let (e_d, e_1, e_mo) = (err(out_d), err(out_1), err(out_mo));
+                let (t1, tmo) = (median(&mut one), median(&mut mo));
+                let fl = nf as f64 * (nf as f64).log2();
+                for (k, &t) in threads.iter().enumerate() {
+                    let td = median(&mut by_threads[k]);
+                    println!(
+                        "| {name} | {nf} | {target} | {t} | {td:.0} | {t1:.0} | {tmo:.0} | {:.2} | \
+                         {:.2} | {:.1} | {e_d:.5} / {e_1:.5} / {e_mo:.5} |",
+                        td / tmo,
+                        t1 / tmo,
+                        td / fl * 1e6
+                    );
+                }
+            }
         }
-        let (ta, tb) = (median(&mut a), median(&mut b));
-        let fl = nf as f64 * (nf as f64).log2();
-        println!(
-            "| {nf} | {ta:.0} | {tb:.0} | {:.2} | {:.3} |",
-            ta / tb,
-            ta / fl * 1e6
-        );
-        m = densify::mesh::shapes::subdivide(&m);
     }
 }

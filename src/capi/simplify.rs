@@ -157,6 +157,7 @@ pub(crate) fn to_options(
         min_normal_cos: o.min_normal_cos,
         normal_weight: o.normal_weight,
         uv_weight: o.uv_weight,
+        partition: crate::simplify::Partition::default(),
     })
 }
 

@@ -227,6 +227,41 @@ pub fn subdivide(mesh: &Mesh) -> Mesh {
     Mesh::from_triangles(pos, faces)
 }
 
+/// [`subdivide`] with every new midpoint moved off its edge by a pseudo-random
+/// vector of at most `lift` times the edge's length per coordinate, drawn from `seed`
+/// and the two endpoints (so the result is a function of the input). A plain midpoint
+/// subdivision is piecewise planar, which quadric simplification undoes exactly; the
+/// lift gives the new vertices something to measure.
+pub fn subdivide_lifted(mesh: &Mesh, lift: f32, seed: u64) -> Mesh {
+    let mut pos = mesh.positions.clone();
+    let faces = split_faces(&mut pos, &mesh.faces, |p, q| {
+        let len = (0..3).map(|d| (p[d] - q[d]).powi(2)).sum::<f32>().sqrt();
+        let (lo, hi) = if p.map(f32::to_bits) <= q.map(f32::to_bits) {
+            (p, q)
+        } else {
+            (q, p)
+        };
+        let mut h = seed;
+        for c in lo.iter().chain(hi) {
+            h = splitmix(h ^ u64::from(c.to_bits()));
+        }
+        std::array::from_fn(|d| {
+            h = splitmix(h);
+            let u = (h >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0;
+            (p[d] + q[d]) / 2.0 + lift * len * u
+        })
+    });
+    Mesh::from_triangles(pos, faces)
+}
+
+/// SplitMix64 step (Steele, Lea & Flood 2014).
+fn splitmix(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
 /// Splits every face of `faces` into four at its edge midpoints, appending each edge's
 /// midpoint `mid(p, q)` to `pos` in order of first use. Face (a, b, c) with midpoints
 /// m₀ = ab, m₁ = bc, m₂ = ca becomes (a, m₀, m₂), (b, m₁, m₀), (c, m₂, m₁), (m₀, m₁, m₂).
@@ -318,6 +353,25 @@ mod tests {
         distinct.sort_unstable();
         distinct.dedup();
         assert_eq!(distinct.len(), 6);
+    }
+
+    #[test]
+    fn lifted_subdivision_moves_midpoints_within_the_bound_and_repeats() {
+        let m = icosphere(1, 1.0);
+        let plain = subdivide(&m);
+        let a = subdivide_lifted(&m, 0.05, 7);
+        assert_eq!(a.faces, plain.faces);
+        assert_eq!(a.positions, subdivide_lifted(&m, 0.05, 7).positions);
+        assert_ne!(a.positions, subdivide_lifted(&m, 0.05, 8).positions);
+        let n0 = m.positions.len();
+        assert_eq!(a.positions[..n0], plain.positions[..n0]);
+        let mut moved = 0;
+        for (p, q) in a.positions[n0..].iter().zip(&plain.positions[n0..]) {
+            // Edges of icosphere(1, 1.0) are shorter than 0.7: offsets below 0.035.
+            assert!((0..3).all(|d| (p[d] - q[d]).abs() <= 0.035), "{p:?} {q:?}");
+            moved += usize::from(p != q);
+        }
+        assert_eq!(moved, a.positions.len() - n0);
     }
 
     #[test]

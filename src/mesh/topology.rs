@@ -4,9 +4,9 @@
 //! show up as boundaries. Outline:
 //!
 //! 1. vertex → faces as a compressed sparse row table (counting sort by vertex);
-//! 2. undirected edges: the three half-edges of every face are bucketed by their
-//!    smaller endpoint (counting sort again), and within a bucket — a vertex's handful
-//!    of neighbours — equal larger endpoints are merged; edge → faces in CSR form;
+//! 2. undirected edges: every vertex gathers, from its faces, the half-edges whose
+//!    smaller endpoint it is (in parallel over ranges of vertices); within that
+//!    handful, equal larger endpoints are merged; edge → faces in CSR form;
 //! 3. classification: boundary edges (one face), non-manifold edges (three or more),
 //!    inconsistently oriented edges (two faces traversing it the same way), and
 //!    non-manifold vertices (incident faces forming more than one fan around it);
@@ -21,6 +21,16 @@ use rayon::prelude::*;
 /// Vertices per parallel task in the per-vertex passes (results are collected in
 /// vertex order, so they do not depend on the thread count).
 const VERTEX_CHUNK: usize = 4096;
+
+/// The edges of one range of vertices (as smaller endpoints): the first edge of each
+/// vertex, the edges, and their faces with each edge's end in `ef_faces`, all local.
+#[derive(Default)]
+struct EdgeChunk {
+    first: Vec<u32>,
+    edges: Vec<[u32; 2]>,
+    ef_faces: Vec<u32>,
+    ef_ends: Vec<u32>,
+}
 
 /// Adjacency tables of a mesh. Vertex indices are weld ids in `0..vertex_count`.
 #[derive(Debug, Clone)]
@@ -56,6 +66,17 @@ pub struct Topology {
 impl Topology {
     /// Builds the tables. Fails only on a face index outside the vertex range.
     pub fn build(mesh: &Mesh) -> Result<Topology> {
+        Self::build_with(mesh, true)
+    }
+
+    /// [`Topology::build`] without step 4's boundary loops and components
+    /// (`boundary_loops` and `face_component` stay empty, `component_count` 0, so
+    /// [`Topology::genus`] is `None`): what simplification needs, for less work.
+    pub fn build_adjacency(mesh: &Mesh) -> Result<Topology> {
+        Self::build_with(mesh, false)
+    }
+
+    fn build_with(mesh: &Mesh, full: bool) -> Result<Topology> {
         let n = mesh.positions.len();
         if !mesh.weld.is_empty() && mesh.weld.len() != n {
             return Err(Error::input(format!(
@@ -77,10 +98,10 @@ impl Topology {
             return Err(Error::input(format!("weld id {w} out of range")));
         }
         let faces = mesh.welded_faces();
-        Ok(Self::from_welded(n, faces))
+        Ok(Self::from_welded(n, faces, full))
     }
 
-    fn from_welded(n: usize, faces: Vec<[u32; 3]>) -> Topology {
+    fn from_welded(n: usize, faces: Vec<[u32; 3]>, full: bool) -> Topology {
         // 1. vertex -> faces.
         let mut vf_offsets = vec![0u32; n + 1];
         for f in &faces {
@@ -103,83 +124,88 @@ impl Topology {
             .filter(|&v| vf_offsets[v + 1] > vf_offsets[v])
             .count();
 
-        // 2. edges: bucket half-edges by smaller endpoint.
-        let mut b_offsets = vec![0u32; n + 1];
-        for f in &faces {
-            for k in 0..3 {
-                let (a, b) = (f[k], f[(k + 1) % 3]);
-                if a != b {
-                    b_offsets[a.min(b) as usize + 1] += 1;
-                }
-            }
-        }
-        for i in 0..n {
-            b_offsets[i + 1] += b_offsets[i];
-        }
-        let mut bfill = b_offsets.clone();
-        // (larger endpoint, face, side)
-        let mut bucket = vec![(0u32, 0u32, 0u8); b_offsets[n] as usize];
-        for (fi, f) in faces.iter().enumerate() {
-            for k in 0..3 {
-                let (a, b) = (f[k], f[(k + 1) % 3]);
-                if a != b {
-                    let lo = a.min(b) as usize;
-                    bucket[bfill[lo] as usize] = (a.max(b), fi as u32, k as u8);
-                    bfill[lo] += 1;
-                }
-            }
-        }
-        // Buckets hold a vertex's neighbours: a few entries, so sorting is linear in
-        // practice. Sort by (hi, face, side) for determinism; in parallel over ranges
-        // of vertices (disjoint slices of `bucket`).
-        {
-            let mut rest: &mut [(u32, u32, u8)] = &mut bucket;
-            let mut chunks = Vec::new();
-            let mut lo = 0;
-            while lo < n {
-                let hi = (lo + VERTEX_CHUNK).min(n);
-                let len = (b_offsets[hi] - b_offsets[lo]) as usize;
-                let (head, tail) = rest.split_at_mut(len);
-                chunks.push((lo, hi, head));
-                rest = tail;
-                lo = hi;
-            }
-            chunks.into_par_iter().for_each(|(lo, hi, chunk)| {
-                let base = b_offsets[lo] as usize;
-                for v in lo..hi {
-                    let (s, e) = (
-                        b_offsets[v] as usize - base,
-                        b_offsets[v + 1] as usize - base,
-                    );
-                    chunk[s..e].sort_unstable();
-                }
-            });
-        }
-        let mut edges = Vec::new();
-        let mut ef_offsets = vec![0u32];
-        let mut ef_faces = Vec::new();
-        let mut face_edges = vec![[u32::MAX; 3]; faces.len()];
-        for lo in 0..n {
-            let s = &bucket[b_offsets[lo] as usize..b_offsets[lo + 1] as usize];
-            let mut i = 0;
-            while i < s.len() {
-                let hi = s[i].0;
-                let e = edges.len() as u32;
-                edges.push([lo as u32, hi]);
-                let start = ef_faces.len();
-                while i < s.len() && s[i].0 == hi {
-                    let (_, fi, k) = s[i];
-                    // A face with a repeated vertex ([a, b, a]) lists one edge twice:
-                    // record the face once. Entries are sorted by face.
-                    if ef_faces[start..].last() != Some(&fi) {
-                        ef_faces.push(fi);
+        // 2. edges, per range of vertices in parallel: a vertex's half-edges whose
+        // smaller endpoint it is, gathered from its faces and sorted by (larger
+        // endpoint, face, side), give its edges in order; the ranges are concatenated
+        // in vertex order, so the numbering is the same on any thread count.
+        let vf = |v: usize| &vf_faces[vf_offsets[v] as usize..vf_offsets[v + 1] as usize];
+        let chunks: Vec<EdgeChunk> = (0..n.div_ceil(VERTEX_CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut out = EdgeChunk::default();
+                let mut half: Vec<(u32, u32, u8)> = Vec::new();
+                for lo in c * VERTEX_CHUNK..n.min((c + 1) * VERTEX_CHUNK) {
+                    half.clear();
+                    let mut prev = u32::MAX;
+                    for &fi in vf(lo) {
+                        // A face with a repeated vertex is listed once per corner.
+                        if fi == prev {
+                            continue;
+                        }
+                        prev = fi;
+                        let f = &faces[fi as usize];
+                        for k in 0..3 {
+                            let (a, b) = (f[k], f[(k + 1) % 3]);
+                            if a != b && a.min(b) as usize == lo {
+                                half.push((a.max(b), fi, k as u8));
+                            }
+                        }
                     }
-                    face_edges[fi as usize][k as usize] = e;
-                    i += 1;
+                    half.sort_unstable();
+                    out.first.push(out.edges.len() as u32);
+                    let mut i = 0;
+                    while i < half.len() {
+                        let hi = half[i].0;
+                        out.edges.push([lo as u32, hi]);
+                        let start = out.ef_faces.len();
+                        while i < half.len() && half[i].0 == hi {
+                            let fi = half[i].1;
+                            // A face with a repeated vertex ([a, b, a]) lists one edge
+                            // twice: record the face once. Entries are sorted by face.
+                            if out.ef_faces[start..].last() != Some(&fi) {
+                                out.ef_faces.push(fi);
+                            }
+                            i += 1;
+                        }
+                        out.ef_ends.push(out.ef_faces.len() as u32);
+                    }
                 }
-                ef_offsets.push(ef_faces.len() as u32);
-            }
+                out
+            })
+            .collect();
+        let total_edges: usize = chunks.iter().map(|c| c.edges.len()).sum();
+        let total_refs: usize = chunks.iter().map(|c| c.ef_faces.len()).sum();
+        let mut edges = Vec::with_capacity(total_edges);
+        let mut ef_offsets = Vec::with_capacity(total_edges + 1);
+        ef_offsets.push(0u32);
+        let mut ef_faces = Vec::with_capacity(total_refs);
+        // First edge of every vertex (as the smaller endpoint).
+        let mut edge_start = Vec::with_capacity(n + 1);
+        for c in chunks {
+            let (e0, r0) = (edges.len() as u32, ef_faces.len() as u32);
+            edge_start.extend(c.first.iter().map(|&x| x + e0));
+            ef_offsets.extend(c.ef_ends.iter().map(|&x| x + r0));
+            edges.extend_from_slice(&c.edges);
+            ef_faces.extend_from_slice(&c.ef_faces);
         }
+        edge_start.push(edges.len() as u32);
+        // Each face's sides, looked up among the edges of their smaller endpoint.
+        let face_edges: Vec<[u32; 3]> = faces
+            .par_iter()
+            .with_min_len(VERTEX_CHUNK)
+            .map(|f| {
+                std::array::from_fn(|k| {
+                    let (a, b) = (f[k], f[(k + 1) % 3]);
+                    if a == b {
+                        return u32::MAX;
+                    }
+                    let (lo, hi) = (a.min(b) as usize, a.max(b));
+                    let (s, e) = (edge_start[lo] as usize, edge_start[lo + 1] as usize);
+                    let at = edges[s..e].partition_point(|x: &[u32; 2]| x[1] < hi);
+                    (s + at) as u32
+                })
+            })
+            .collect();
 
         let mut t = Topology {
             faces,
@@ -200,8 +226,10 @@ impl Topology {
         };
         t.classify_edges();
         t.find_non_manifold_vertices();
-        t.walk_boundary_loops();
-        t.find_components();
+        if full {
+            t.walk_boundary_loops();
+            t.find_components();
+        }
         t
     }
 

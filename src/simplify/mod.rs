@@ -77,7 +77,7 @@ pub mod heap;
 pub mod placement;
 pub mod quadric;
 
-pub use engine::Simplifier;
+pub use engine::{Partition, Simplifier};
 
 use crate::{Mesh, Result};
 
@@ -135,6 +135,10 @@ pub struct SimplifyOptions {
     /// a geometric deviation of `uv_weight` bounding-box diagonals. 0 turns UVs off.
     /// Ignored for meshes without UVs. Default: see [`DEFAULT_UV_WEIGHT`].
     pub uv_weight: f64,
+    /// How big meshes split into blocks collapsed in parallel before the global pass
+    /// ([`Partition`]). Default: [`Partition::default`]; [`Partition::OFF`] runs every
+    /// mesh in one piece.
+    pub partition: Partition,
 }
 
 /// Default [`SimplifyOptions::normal_weight`]: a normal turned by 10° (0.17) costs
@@ -159,6 +163,7 @@ impl Default for SimplifyOptions {
             min_normal_cos: 0.0,
             normal_weight: DEFAULT_NORMAL_WEIGHT,
             uv_weight: DEFAULT_UV_WEIGHT,
+            partition: Partition::default(),
         }
     }
 }
@@ -254,6 +259,9 @@ pub struct Simplified {
     pub error: f64,
     /// Number of collapses performed.
     pub collapses: usize,
+    /// Number of parallel blocks the run started with (1: one piece; see
+    /// [`Partition`]).
+    pub blocks: usize,
 }
 
 /// Simplifies `mesh` to `opts.target` faces keeping the faces flagged in

@@ -23,6 +23,9 @@ mod train_detector;
 #[derive(Parser)]
 #[command(name = "densify", version, about, long_about = None)]
 pub(crate) struct Cli {
+    /// Worker threads (default: one per core, or RAYON_NUM_THREADS).
+    #[arg(long, global = true, value_name = "N")]
+    threads: Option<usize>,
     #[command(subcommand)]
     command: Command,
 }
@@ -89,6 +92,19 @@ fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
+    if let Some(n) = cli.threads {
+        if n == 0 {
+            eprintln!("densify: --threads must be at least 1");
+            return ExitCode::from(2);
+        }
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+        {
+            eprintln!("densify: cannot start {n} worker threads: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
     let result = match cli.command {
         Command::Info(a) => info::run(a),
         Command::Detect(a) => detect::run(a),

@@ -1,6 +1,7 @@
 //! `densify simplify MESH (--faces N | --ratio R | --max-error E) [--error-stat S]
 //! [--metro-samples N] [--lock-vertices FILE | --detector NAME] [--ring auto|0..4]
-//! [--strict-freeze] [--normal-weight W] [--uv-weight W] -o OUT [--json]`.
+//! [--strict-freeze] [--normal-weight W] [--uv-weight W] [--block-faces N]
+//! [--block-share S] -o OUT [--json]`.
 
 use densify::detect;
 use densify::mesh::{frozen_faces, io, Topology};
@@ -68,6 +69,15 @@ pub struct Args {
     /// of the whole UV extent costs like this many bounding-box diagonals.
     #[arg(long, default_value_t = densify::simplify::DEFAULT_UV_WEIGHT)]
     uv_weight: f64,
+    /// Faces per parallel block, about: meshes of at least twice this many faces are cut
+    /// into blocks whose interiors collapse in parallel before one global pass
+    /// (0: always one piece).
+    #[arg(long, default_value_t = densify::simplify::Partition::default().block_faces, value_name = "N")]
+    block_faces: usize,
+    /// How far the parallel blocks go, in multiples of their share of the budget (at
+    /// least 1; higher leaves more to the global pass).
+    #[arg(long, default_value_t = densify::simplify::Partition::default().share, value_name = "S")]
+    block_share: f64,
     /// Output mesh; the format follows the extension.
     #[arg(short, long)]
     output: PathBuf,
@@ -126,6 +136,10 @@ pub fn run(args: Args) -> Result<()> {
     let mut opts = SimplifyOptions::default()
         .strict_freeze(args.strict_freeze)
         .attribute_weights(args.normal_weight, args.uv_weight);
+    opts.partition = densify::simplify::Partition {
+        block_faces: args.block_faces,
+        share: args.block_share,
+    };
     opts = match (args.faces, args.ratio) {
         (Some(n), _) => opts.faces(n),
         (None, Some(r)) if r > 0.0 && r <= 1.0 => opts.ratio(r),
@@ -205,6 +219,7 @@ pub fn run(args: Args) -> Result<()> {
             "reason": out.reason,
             "quadric_error": out.error,
             "vertices_out": out.mesh.file_vertex_count,
+            "blocks": out.blocks,
             "seconds": seconds,
         });
         if let Some((bound, error, probes)) = bounded {

@@ -1,0 +1,604 @@
+//! Partitioned parallel collapse for big meshes: cut the mesh into spatial blocks,
+//! collapse each block's interior in parallel with its border locked, sew the blocks
+//! back, and let one global greedy pass finish to the exact budget.
+//!
+//! References: H. Hoppe, "Smooth view-dependent level-of-detail control and its
+//! application to terrain rendering", IEEE Visualization 1998 (blocks simplified with
+//! their shared borders fixed, then stitched and simplified again); M. Franc,
+//! V. Skala, "Parallel triangular mesh decimation", SCCG 2000 (independent regions
+//! decimated by parallel workers).
+//!
+//! Outline:
+//! 1. the live faces are split into `k` blocks (a power of two fixed by the face count
+//!    and [`Partition::block_faces`], and small enough that every block keeps at least
+//!    256 faces of the goal below; never by the thread count) by recursive median
+//!    bisection of a sample of their centroids along the longest axis of each part's
+//!    bounding box;
+//! 2. a vertex whose faces all lie in one block is that block's; every other vertex is
+//!    on a border and is locked while the blocks run;
+//! 3. each block becomes a [`Simplifier`] of its own (local numbering, the global
+//!    quadrics, flags, input normals and frozen faces), run in parallel under the
+//!    strict drift rule to [`Partition::share`] times its proportional part of the
+//!    budget;
+//! 4. the blocks' vertices and faces are written back in block order (blocks own
+//!    disjoint vertices and faces; border vertices did not change), the incidence lists
+//!    are rebuilt, and the global loop continues from there with every check.
+//!
+//! The result depends on the blocks, not on the threads: it is the same on any number
+//! of threads. Meshes with attributes (normals, UVs, seams) run in one piece: their
+//! wedge bookkeeping is global.
+
+use super::setup::Parts;
+use super::{Simplifier, LOCKED, REMOVED};
+use crate::mesh::Mesh;
+use crate::simplify::connectivity::Connectivity;
+use crate::{Error, Result};
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU32, Ordering};
+
+/// How a big simplification splits into parallel blocks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Partition {
+    /// Faces per block, about: a mesh is cut into the power of two of blocks nearest
+    /// to its face count divided by this, and runs in one piece when that is below 2.
+    /// 0 turns partitioning off.
+    pub block_faces: usize,
+    /// How far the blocks go: each stops at `share` times its proportional part of the
+    /// budget (at least 1), and the global pass does the rest. Higher leaves more to
+    /// the global greedy order (closer to the unpartitioned result, slower).
+    pub share: f64,
+}
+
+impl Default for Partition {
+    fn default() -> Self {
+        Partition {
+            block_faces: 32_768,
+            share: 1.5,
+        }
+    }
+}
+
+impl Partition {
+    /// No partitioning: every mesh runs in one piece.
+    pub const OFF: Partition = Partition {
+        block_faces: 0,
+        share: 1.0,
+    };
+
+    /// Checks the fields.
+    pub fn check(&self) -> Result<()> {
+        if !(self.share >= 1.0 && self.share.is_finite()) {
+            return Err(Error::input(format!(
+                "partition share {} must be finite and at least 1",
+                self.share
+            )));
+        }
+        Ok(())
+    }
+
+    /// Number of blocks for `faces` live faces (0 or 1: one piece).
+    pub fn blocks_for(&self, faces: usize) -> usize {
+        if self.block_faces == 0 || faces < 2 * self.block_faces {
+            return 1;
+        }
+        let r = faces as f64 / self.block_faces as f64;
+        1usize << (r.log2().round() as u32).min(12)
+    }
+}
+
+/// Marks a border vertex in the per-vertex block owner table.
+const BORDER: u32 = u32::MAX - 1;
+/// A vertex with no live face.
+const NONE: u32 = u32::MAX;
+
+/// One block: its mesh in local numbering and the global ids of its vertices (in
+/// order of first use, with which of them are its own) and faces.
+struct Block {
+    mesh: Mesh,
+    verts: Vec<u32>,
+    interior: Vec<bool>,
+    faces: Vec<u32>,
+}
+
+/// A block's cost curve from phase A: `(cost reached, live collapsible faces)` at two
+/// points.
+struct Level {
+    at: [(f64, usize); 2],
+}
+
+impl Level {
+    /// Collapsible faces the block would have with every collapse cheaper than `tau`
+    /// done:
+    /// a power law L ∝ τ^(−1/k) through the two points (k = 3, the smooth-surface
+    /// value, when they do not give one), never above where the block already is.
+    fn faces_at(&self, tau: f64) -> f64 {
+        let [(c1, l1), (c2, l2)] = self.at;
+        let l2f = l2 as f64;
+        if tau <= c2 || c2 <= 0.0 {
+            return l2f;
+        }
+        let k = if c1 > 0.0 && c2 > c1 && l1 > l2 {
+            ((c2 / c1).ln() / (l1 as f64 / l2f).ln()).clamp(0.5, 8.0)
+        } else {
+            3.0
+        };
+        l2f * (c2 / tau).powf(1.0 / k)
+    }
+}
+
+/// The cost bound at which the blocks' curves add up to `goal` faces (bisection on
+/// log τ; the curves fall with τ).
+fn cost_for(levels: &[Level], goal: f64) -> f64 {
+    let c = levels.iter().map(|l| l.at[1].0).filter(|&c| c > 0.0);
+    let lo0 = c.clone().fold(f64::INFINITY, f64::min);
+    if !lo0.is_finite() {
+        return 0.0;
+    }
+    let total = |t: f64| levels.iter().map(|l| l.faces_at(t)).sum::<f64>();
+    let (mut lo, mut hi) = (lo0.ln(), (c.fold(0.0, f64::max) * 1e12).ln());
+    if total(lo0) <= goal {
+        return lo0;
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if total(mid.exp()) > goal {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo.exp()
+}
+
+impl<'m> Simplifier<'m> {
+    /// Runs the block stage towards `target` if this simplifier qualifies (see the
+    /// module docs), leaving the state ready for the global pass. Returns whether it
+    /// ran.
+    pub(super) fn run_blocks(&mut self, target: usize) -> bool {
+        let part = self.opts.partition;
+        let goal = part.share * target as f64;
+        // No more blocks than leave each at least MIN_GOAL faces of the goal: a block
+        // brought lower works against its locked border.
+        let most = 1usize << ((goal / MIN_GOAL).max(1.0).log2().floor() as u32).min(12);
+        let k = part.blocks_for(self.live).min(most);
+        let plain = self.mesh.weld.is_empty() && self.attr.is_none() && self.normals.is_none();
+        let plain = plain && self.uvs.is_none();
+        if k < 2 || !plain || goal * 2.0 > self.live as f64 {
+            return false;
+        }
+        let t0 = std::time::Instant::now();
+        let blocks = self.split(k);
+        let owner = self.owners(&blocks);
+        let local: Vec<AtomicU32> = (0..self.pos.len())
+            .map(|_| AtomicU32::new(u32::MAX))
+            .collect();
+        log::debug!("blocks: split+owners at {:?}", t0.elapsed());
+        let me = &*self;
+        let (cut, parts): (Vec<Block>, Vec<Parts>) = blocks
+            .into_par_iter()
+            .enumerate()
+            .map(|(b, faces)| me.cut_block(b as u32, faces, &owner, &local))
+            .unzip();
+        log::debug!("blocks: cut at {:?}", t0.elapsed());
+        let mut opts = self.opts.clone();
+        opts.partition = Partition::OFF;
+        let mut sims: Vec<Simplifier<'_>> = cut
+            .par_iter()
+            .zip(parts)
+            .map(|(b, parts)| {
+                let mut s = Simplifier::from_parts(&b.mesh, parts, &opts);
+                s.single_stage = true;
+                s
+            })
+            .collect();
+        log::debug!("blocks: simplifiers at {:?}", t0.elapsed());
+        // Phase A: every block's collapsible faces (those without a locked vertex) to
+        // 4 and then 2 times their proportional part of the goal, noting the cost
+        // reached at each (the largest collapse cost so far).
+        let fixed: Vec<usize> = sims.par_iter().map(|s| s.faces_with_locks()).collect();
+        let free: f64 = sims
+            .iter()
+            .zip(&fixed)
+            .map(|(s, &x)| (s.live - x) as f64)
+            .sum();
+        let levels: Vec<Level> = sims
+            .par_iter_mut()
+            .zip(&fixed)
+            .map(|(s, &fixed)| {
+                let share = (s.live - fixed) as f64 / free.max(1.0) * goal;
+                let mut at = [(0.0, 0usize); 2];
+                for (i, m) in [4.0f64, 2.0].into_iter().enumerate() {
+                    let _ = s.run_to(fixed + (m * share).ceil() as usize, &mut |_| true);
+                    at[i] = (s.max_cost, s.live.saturating_sub(fixed));
+                }
+                Level { at }
+            })
+            .collect();
+        log::debug!("blocks: phase A at {:?}", t0.elapsed());
+        // Phase B: one cost bound for all blocks, where the blocks' cost curves say the
+        // goal is reached; each block collapses everything cheaper (the global greedy
+        // order would too).
+        let tau = cost_for(&levels, goal);
+        let tau = self.opts.max_error.map_or(tau, |m| tau.min(m));
+        if log::log_enabled!(log::Level::Debug) {
+            let border = owner.iter().filter(|&&o| o == BORDER).count();
+            let a: usize =
+                levels.iter().map(|l| l.at[1].1).sum::<usize>() + fixed.iter().sum::<usize>();
+            log::debug!("{k} blocks, {border} border vertices, goal {goal:.0} faces; phase A left {a}, cost bound {tau:e}");
+        }
+        sims.par_iter_mut().for_each(|s| {
+            s.opts.max_error = Some(tau);
+            let _ = s.run_to(0, &mut |_| true);
+        });
+        log::debug!("blocks: phase B at {:?}", t0.elapsed());
+        let done: Vec<(Parts, usize, f64)> = sims
+            .into_iter()
+            .map(|s| (s.collapses, s.max_cost, s.into_parts()))
+            .map(|(c, m, p)| (p, c, m))
+            .collect();
+        log::debug!("blocks: into parts at {:?}", t0.elapsed());
+        for (b, (parts, collapses, max_cost)) in cut.into_iter().zip(done) {
+            self.sew(&b, parts);
+            self.collapses += collapses;
+            self.max_cost = self.max_cost.max(max_cost);
+        }
+        self.rebuild_connectivity();
+        log::debug!("blocks: sewn at {:?}", t0.elapsed());
+        log::debug!("blocks done: {} faces for the global pass", self.live);
+        self.blocks = k;
+        true
+    }
+
+    /// Step 1: the live faces in `k` blocks, each ascending. The cuts are the
+    /// medians of a regular sample of the face centroids (about [`SAMPLE_PER_BLOCK`]
+    /// per block); every face then goes down the cut tree, in parallel.
+    fn split(&self, k: usize) -> Vec<Vec<u32>> {
+        let centroid = |f: u32| -> [f64; 3] {
+            let t = self.conn.faces[f as usize];
+            std::array::from_fn(|d| {
+                (self.pos[t[0] as usize][d]
+                    + self.pos[t[1] as usize][d]
+                    + self.pos[t[2] as usize][d])
+                    / 3.0
+            })
+        };
+        let nf = self.conn.faces.len();
+        let step = (self.live / (k * SAMPLE_PER_BLOCK)).max(1);
+        let mut sample: Vec<(u32, [f64; 3])> = (0..nf as u32)
+            .filter(|&f| self.conn.alive[f as usize])
+            .step_by(step)
+            .map(|f| (f, centroid(f)))
+            .collect();
+        let mut cuts = vec![Cut::default(); k - 1];
+        bisect(&mut sample, k, 0, &mut cuts);
+        let block_of: Vec<u32> = (0..nf as u32)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|f| {
+                if !self.conn.alive[f as usize] {
+                    return u32::MAX;
+                }
+                let c = centroid(f);
+                let mut node = 0;
+                while node < k - 1 {
+                    let cut = &cuts[node];
+                    let left = (c[cut.axis], f) < (cut.value, cut.id);
+                    node = 2 * node + if left { 1 } else { 2 };
+                }
+                (node - (k - 1)) as u32
+            })
+            .collect();
+        let mut out = vec![Vec::new(); k];
+        for (f, &b) in block_of.iter().enumerate() {
+            if b != u32::MAX {
+                out[b as usize].push(f as u32);
+            }
+        }
+        out
+    }
+
+    /// Step 2: the block owning each vertex (from its listed faces), [`BORDER`] or
+    /// [`NONE`].
+    fn owners(&self, blocks: &[Vec<u32>]) -> Vec<u32> {
+        let mut block_of = vec![u32::MAX; self.conn.faces.len()];
+        for (b, faces) in blocks.iter().enumerate() {
+            for &f in faces {
+                block_of[f as usize] = b as u32;
+            }
+        }
+        (0..self.pos.len() as u32)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|v| {
+                let mut o = NONE;
+                for &f in self.conn.vertex_faces(v) {
+                    let b = block_of[f as usize];
+                    if b == u32::MAX {
+                        continue;
+                    }
+                    if o == NONE {
+                        o = b;
+                    } else if o != b {
+                        return BORDER;
+                    }
+                }
+                o
+            })
+            .collect()
+    }
+
+    /// Step 3, the cut: block `b` with faces `faces` in local numbering, its border
+    /// vertices locked.
+    fn cut_block(
+        &self,
+        b: u32,
+        faces: Vec<u32>,
+        owner: &[u32],
+        local: &[AtomicU32],
+    ) -> (Block, Parts) {
+        // Local ids in order of first use: a block's own vertices through `local`
+        // (no other block touches them), border vertices through a small map.
+        let mut verts: Vec<u32> = Vec::new();
+        let mut border: HashMap<u32, u32> = HashMap::new();
+        let mut id = |v: u32| -> u32 {
+            if owner[v as usize] == b {
+                let l = local[v as usize].load(Ordering::Relaxed);
+                if l != u32::MAX {
+                    return l;
+                }
+                let l = verts.len() as u32;
+                local[v as usize].store(l, Ordering::Relaxed);
+                verts.push(v);
+                l
+            } else {
+                *border.entry(v).or_insert_with(|| {
+                    verts.push(v);
+                    verts.len() as u32 - 1
+                })
+            }
+        };
+        for &f in &faces {
+            for v in self.conn.faces[f as usize] {
+                id(v);
+            }
+        }
+        // Ascending global ids: the input's vertex order, which keeps neighbours
+        // close in memory better than the order of first use.
+        verts.sort_unstable();
+        for (l, &v) in verts.iter().enumerate() {
+            if owner[v as usize] == b {
+                local[v as usize].store(l as u32, Ordering::Relaxed);
+            } else {
+                border.insert(v, l as u32);
+            }
+        }
+        let lookup = |v: u32| -> u32 {
+            if owner[v as usize] == b {
+                local[v as usize].load(Ordering::Relaxed)
+            } else {
+                border[&v]
+            }
+        };
+        let lfaces: Vec<[u32; 3]> = faces
+            .iter()
+            .map(|&f| self.conn.faces[f as usize].map(lookup))
+            .collect();
+        let interior: Vec<bool> = verts.iter().map(|&v| owner[v as usize] == b).collect();
+        let flags = verts
+            .iter()
+            .zip(&interior)
+            .map(|(&v, &i)| self.flags[v as usize] | if i { 0 } else { LOCKED })
+            .collect();
+        let parts = Parts {
+            weld: (0..verts.len() as u32).collect(),
+            inert: lfaces
+                .iter()
+                .map(|t| t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+                .collect(),
+            alive: vec![true; faces.len()],
+            pos: verts.iter().map(|&v| self.pos[v as usize]).collect(),
+            moved: verts.iter().map(|&v| self.moved[v as usize]).collect(),
+            quad: verts.iter().map(|&v| self.quad[v as usize]).collect(),
+            flags,
+            normal0: faces.iter().map(|&f| self.normal0[f as usize]).collect(),
+            frozen_face: faces
+                .iter()
+                .map(|&f| self.frozen_face[f as usize])
+                .collect(),
+            attr: None,
+            single_wedge: Vec::new(),
+            faces: lfaces.clone(),
+        };
+        let positions = parts.pos.iter().map(|p| p.map(|c| c as f32)).collect();
+        let block = Block {
+            mesh: Mesh::from_triangles(positions, lfaces),
+            verts,
+            interior,
+            faces,
+        };
+        (block, parts)
+    }
+
+    /// Live faces with a locked vertex (which the block cannot remove by itself).
+    fn faces_with_locks(&self) -> usize {
+        (0..self.conn.faces.len())
+            .filter(|&f| {
+                self.conn.alive[f]
+                    && self.conn.faces[f]
+                        .iter()
+                        .any(|&v| self.flags[v as usize] & LOCKED != 0)
+            })
+            .count()
+    }
+
+    /// Step 4 for one block: its interior vertices and its faces, written back.
+    fn sew(&mut self, b: &Block, p: Parts) {
+        for (l, &v) in b.verts.iter().enumerate() {
+            if !b.interior[l] {
+                continue;
+            }
+            let v = v as usize;
+            self.pos[v] = p.pos[l];
+            self.moved[v] = p.moved[l];
+            self.quad[v] = p.quad[l];
+            self.flags[v] = p.flags[l];
+        }
+        for (l, &f) in b.faces.iter().enumerate() {
+            let f = f as usize;
+            self.conn.alive[f] = p.alive[l];
+            self.conn.faces[f] = p.faces[l].map(|x| b.verts[x as usize]);
+        }
+    }
+
+    /// The incidence lists and counts of the sewn state.
+    fn rebuild_connectivity(&mut self) {
+        let faces = std::mem::take(&mut self.conn.faces);
+        let alive = std::mem::take(&mut self.conn.alive);
+        let unlisted: Vec<bool> = faces
+            .iter()
+            .zip(&alive)
+            .map(|(t, &a)| !a || t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+            .collect();
+        let mut conn = Connectivity::new(faces, Vec::new(), self.pos.len(), &unlisted);
+        conn.alive = alive;
+        self.conn = conn;
+        self.live = self.conn.alive.iter().filter(|&&a| a).count();
+        self.frozen_live = self
+            .frozen_face
+            .iter()
+            .zip(&self.conn.alive)
+            .filter(|&(&z, &a)| z && a)
+            .count();
+        debug_assert!(self
+            .conn
+            .faces
+            .iter()
+            .zip(&self.conn.alive)
+            .all(|(t, &a)| !a || t.iter().all(|&v| self.flags[v as usize] & REMOVED == 0)));
+    }
+}
+
+/// Fewest faces of the goal per block (see [`Simplifier::run_blocks`]).
+const MIN_GOAL: f64 = 256.0;
+
+/// Sampled centroids per block for the cuts.
+const SAMPLE_PER_BLOCK: usize = 512;
+
+/// A cut of the block tree: items ordering before `(value, id)` along `axis` go left.
+#[derive(Debug, Clone, Copy, Default)]
+struct Cut {
+    axis: usize,
+    value: f64,
+    id: u32,
+}
+
+/// Recursive median bisection of `items` along the longest axis of each part's
+/// centroid box, into `k` (a power of two) parts; the cut of tree node `node` (root 0,
+/// children `2i + 1` and `2i + 2`) goes into `cuts`. Ties order by face id, so the cut
+/// is a function of the input alone.
+fn bisect(items: &mut [(u32, [f64; 3])], k: usize, node: usize, cuts: &mut [Cut]) {
+    if k < 2 {
+        return;
+    }
+    if items.is_empty() {
+        // No sample left here: every later cut sends everything left.
+        cuts[node] = Cut {
+            axis: 0,
+            value: f64::INFINITY,
+            id: u32::MAX,
+        };
+    } else {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for (_, c) in items.iter() {
+            for d in 0..3 {
+                lo[d] = lo[d].min(c[d]);
+                hi[d] = hi[d].max(c[d]);
+            }
+        }
+        let axis = (0..3)
+            .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
+            .unwrap_or(0);
+        let mid = items.len() / 2;
+        items.select_nth_unstable_by(mid, |x, y| {
+            x.1[axis].total_cmp(&y.1[axis]).then(x.0.cmp(&y.0))
+        });
+        cuts[node] = Cut {
+            axis,
+            value: items[mid].1[axis],
+            id: items[mid].0,
+        };
+    }
+    let mid = items.len() / 2;
+    let (a, b) = items.split_at_mut(mid);
+    bisect(a, k / 2, 2 * node + 1, cuts);
+    bisect(b, k / 2, 2 * node + 2, cuts);
+}
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn block_counts_are_powers_of_two_from_the_face_count() {
+        let p = Partition {
+            block_faces: 1000,
+            share: 1.5,
+        };
+        assert_eq!(p.blocks_for(1999), 1);
+        assert_eq!(p.blocks_for(2000), 2);
+        assert_eq!(p.blocks_for(3000), 4); // log2(3) = 1.58 rounds to 2
+        assert_eq!(p.blocks_for(5000), 4);
+        assert_eq!(p.blocks_for(6000), 8);
+        assert_eq!(Partition::OFF.blocks_for(1 << 30), 1);
+    }
+
+    #[test]
+    fn bisection_cuts_at_medians_along_the_longest_axis() {
+        // 16 points on a line along y (the longest axis), shuffled, cut into 4: each
+        // part holds 4 consecutive points.
+        let mut items: Vec<(u32, [f64; 3])> = (0..16u32)
+            .map(|i| {
+                let j = (i * 7) % 16;
+                (j, [0.01 * f64::from(j % 3), f64::from(j), 0.0])
+            })
+            .collect();
+        let all = items.clone();
+        let mut cuts = vec![Cut::default(); 3];
+        bisect(&mut items, 4, 0, &mut cuts);
+        assert!(cuts.iter().all(|c| c.axis == 1));
+        for (id, c) in all {
+            let mut node = 0;
+            while node < 3 {
+                let cut = &cuts[node];
+                node = 2 * node
+                    + if (c[cut.axis], id) < (cut.value, cut.id) {
+                        1
+                    } else {
+                        2
+                    };
+            }
+            assert_eq!(node - 3, id as usize / 4, "point {id}");
+        }
+    }
+
+    #[test]
+    fn the_cost_bound_meets_the_goal_on_power_law_curves() {
+        // Two blocks whose faces fall as τ^(-1/3) (costs ×8 per halving of the faces).
+        let levels = [
+            Level {
+                at: [(1.0, 400), (8.0, 200)],
+            },
+            Level {
+                at: [(2.0, 400), (16.0, 200)],
+            },
+        ];
+        // 200 faces in all: each block at 100 is τ = 64 and 128; together the sum
+        // 200·(8/τ)^(1/3) + 200·(16/τ)^(1/3) = 200 at τ ≈ 8·(1 + 2^(1/3))³.
+        let tau = cost_for(&levels, 200.0);
+        let want = 8.0 * (1.0 + 2f64.powf(1.0 / 3.0)).powi(3);
+        assert!((tau / want - 1.0).abs() < 1e-6, "{tau} vs {want}");
+        // A goal the blocks are already below: the smallest cost reached.
+        assert_eq!(cost_for(&levels, 1000.0), 8.0);
+    }
+}

@@ -1,0 +1,196 @@
+//! The partitioned parallel collapse: the same result on any number of threads, the
+//! same guarantees as one piece (budget, manifoldness, genus, frozen faces
+//! bit-identical), and an error close to the one-piece run's.
+
+mod common;
+
+use common::{grid, sphere, torus};
+use densify::mesh::{frozen_faces, Topology};
+use densify::metro::{MetroOptions, Reference};
+use densify::simplify::{check::check_result, simplify, Partition, Simplifier, SimplifyOptions};
+use densify::Mesh;
+
+/// An icosphere of 20 480 faces with bumps of several frequencies.
+fn bumpy_sphere() -> Mesh {
+    let mut m = sphere(5);
+    for p in &mut m.positions {
+        let [x, y, z] = *p;
+        let r = 1.0 + 0.08 * (7.0 * x).sin() * (5.0 * y).cos() + 0.03 * (19.0 * z).sin();
+        *p = [x * r, y * r, z * r];
+    }
+    m
+}
+
+/// Blocks of about 2 048 faces: 8 blocks for the bumpy sphere.
+fn small_blocks(target: usize) -> SimplifyOptions {
+    SimplifyOptions {
+        partition: Partition {
+            block_faces: 2048,
+            share: 1.5,
+        },
+        ..SimplifyOptions::default().faces(target)
+    }
+}
+
+fn one_piece(target: usize) -> SimplifyOptions {
+    SimplifyOptions {
+        partition: Partition::OFF,
+        ..SimplifyOptions::default().faces(target)
+    }
+}
+
+fn run_on(threads: usize, m: &Mesh, frozen: &[bool], opts: &SimplifyOptions) -> Mesh {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let out = pool.install(|| simplify(m, frozen, opts).unwrap());
+    assert_eq!(out.blocks, 8);
+    out.mesh
+}
+
+#[test]
+fn the_result_is_the_same_on_any_number_of_threads() {
+    let m = bumpy_sphere();
+    let opts = small_blocks(1500);
+    let one = run_on(1, &m, &[], &opts);
+    for t in [2, 3, 5] {
+        let other = run_on(t, &m, &[], &opts);
+        assert_eq!(one.faces, other.faces, "{t} threads");
+        assert_eq!(one.positions, other.positions, "{t} threads");
+    }
+}
+
+#[test]
+fn blocks_keep_the_budget_the_topology_and_the_frozen_faces() {
+    let m = bumpy_sphere();
+    let topo = Topology::build(&m).unwrap();
+    // Seeds spread over the sphere, so frozen patches lie inside blocks and across
+    // their borders.
+    let seeds: Vec<u32> = (0..m.positions.len() as u32).step_by(409).collect();
+    let frozen = frozen_faces(&topo, &[], &seeds, 2).unwrap();
+    assert!(frozen.iter().filter(|&&z| z).count() > 200);
+    for target in [4000, 1200] {
+        let out = simplify(&m, &frozen, &small_blocks(target)).unwrap();
+        // 1200 faces: a goal of 1800, enough for 4 blocks of at least 256 faces.
+        assert_eq!(out.blocks, if target == 1200 { 4 } else { 8 });
+        check_result(&m, &frozen, &out).unwrap_or_else(|e| panic!("{target}: {e}"));
+        assert!(out.target_reached, "{target}: {:?}", out.reason);
+        assert!(out.faces_out <= target && out.faces_out + 2 >= target);
+        let t = Topology::build(&out.mesh).unwrap();
+        assert!(t.is_closed_manifold(), "{target}");
+        assert_eq!(t.genus(), Some(0), "{target}");
+    }
+}
+
+#[test]
+fn open_borders_and_handles_survive_the_blocks() {
+    // A torus (genus 1) and a bumpy open grid: the block cuts cross the handle and the
+    // open border.
+    let tor = torus(128, 80, 0.35);
+    let out = simplify(
+        &tor,
+        &[],
+        &SimplifyOptions {
+            partition: Partition {
+                block_faces: 2500,
+                share: 1.5,
+            },
+            ..SimplifyOptions::default().faces(800)
+        },
+    )
+    .unwrap();
+    assert!(out.blocks >= 4);
+    check_result(&tor, &[], &out).unwrap();
+    let t = Topology::build(&out.mesh).unwrap();
+    assert_eq!(t.genus(), Some(1));
+    let g = grid(100, |x, y| 0.05 * (9.0 * x).sin() * (7.0 * y).cos());
+    let out = simplify(&g, &[], &small_blocks(900)).unwrap();
+    assert_eq!(out.blocks, 4);
+    check_result(&g, &[], &out).unwrap();
+    let t = Topology::build(&out.mesh).unwrap();
+    assert!(t.is_manifold());
+    assert_eq!(t.boundary_loops.len(), 1);
+    assert!(out.faces_out <= 900 && out.faces_out >= 898);
+}
+
+#[test]
+fn the_error_stays_close_to_the_one_piece_run() {
+    let m = bumpy_sphere();
+    let reference = Reference::new(&m).unwrap();
+    let metro = MetroOptions {
+        samples: Some(100_000),
+        ..MetroOptions::default()
+    };
+    for target in [4000, 1500, 400] {
+        let err = |opts: &SimplifyOptions| {
+            let out = simplify(&m, &[], opts).unwrap();
+            let r = reference.compare(&out.mesh, &metro).unwrap();
+            (out.blocks, r.relative.forward.mean)
+        };
+        let (b, parted) = err(&small_blocks(target));
+        let (one, whole) = err(&one_piece(target));
+        // 400 faces: a goal of 600, enough for 2 blocks of at least 256 faces.
+        assert_eq!((b, one), (if target == 400 { 2 } else { 8 }, 1));
+        assert!(
+            parted <= 1.05 * whole,
+            "{target} faces: {parted:e} in blocks, {whole:e} in one piece"
+        );
+    }
+}
+
+#[test]
+fn small_meshes_and_attributes_run_in_one_piece() {
+    // 20 480 faces with blocks of 16 384: below twice the block size.
+    let m = bumpy_sphere();
+    let big_blocks = SimplifyOptions {
+        partition: Partition {
+            block_faces: 16_384,
+            share: 1.5,
+        },
+        ..SimplifyOptions::default().faces(2000)
+    };
+    let a = simplify(&m, &[], &big_blocks).unwrap();
+    let b = simplify(&m, &[], &one_piece(2000)).unwrap();
+    assert_eq!((a.blocks, b.blocks), (1, 1));
+    assert_eq!(a.mesh.positions, b.mesh.positions);
+    assert_eq!(a.mesh.faces, b.mesh.faces);
+    // With normals the wedge bookkeeping is global: one piece whatever the size.
+    let mut with_normals = m.clone();
+    with_normals.normals = Some(m.positions.clone());
+    let out = simplify(&with_normals, &[], &small_blocks(2000)).unwrap();
+    assert_eq!(out.blocks, 1);
+}
+
+#[test]
+fn an_incremental_run_continues_from_the_blocks() {
+    // The first target runs the blocks; later targets continue in one piece, with the
+    // state consistent throughout.
+    let m = bumpy_sphere();
+    let opts = small_blocks(6000);
+    let mut s = Simplifier::new(&m, &[], &opts).unwrap();
+    for target in [6000, 3000, 1000] {
+        s.run_to(target, &mut |_| true).unwrap();
+        s.check_state().unwrap();
+        let out = s.snapshot();
+        assert_eq!(out.blocks, 8);
+        assert!(out.faces_out <= target && out.faces_out + 2 >= target);
+        check_result(&m, &[], &out).unwrap();
+    }
+}
+
+#[test]
+fn a_share_below_one_is_refused() {
+    let m = bumpy_sphere();
+    for share in [0.5, f64::NAN, f64::INFINITY] {
+        let opts = SimplifyOptions {
+            partition: Partition {
+                block_faces: 2048,
+                share,
+            },
+            ..SimplifyOptions::default().faces(100)
+        };
+        let e = simplify(&m, &[], &opts).unwrap_err().to_string();
+        assert!(e.contains("partition share"), "{e}");
+    }
+}

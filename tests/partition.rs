@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{grid, sphere, torus};
+use common::{cut_uv_seam, grid, sphere, torus};
 use densify::mesh::{frozen_faces, Topology};
 use densify::metro::{MetroOptions, Reference};
 use densify::simplify::{check::check_result, simplify, Partition, Simplifier, SimplifyOptions};
@@ -140,7 +140,7 @@ fn the_error_stays_close_to_the_one_piece_run() {
 }
 
 #[test]
-fn small_meshes_and_attributes_run_in_one_piece() {
+fn small_meshes_and_seams_run_in_one_piece_attributes_in_blocks() {
     // 20 480 faces with blocks of 16 384: below twice the block size.
     let m = bumpy_sphere();
     let big_blocks = SimplifyOptions {
@@ -155,11 +155,35 @@ fn small_meshes_and_attributes_run_in_one_piece() {
     assert_eq!((a.blocks, b.blocks), (1, 1));
     assert_eq!(a.mesh.positions, b.mesh.positions);
     assert_eq!(a.mesh.faces, b.mesh.faces);
-    // With normals the wedge bookkeeping is global: one piece whatever the size.
-    let mut with_normals = m.clone();
-    with_normals.normals = Some(m.positions.clone());
-    let out = simplify(&with_normals, &[], &small_blocks(2000)).unwrap();
+    // Normals and UVs without seams go with their vertices into the blocks: the
+    // result keeps its attributes finite and unit, frozen faces bit-identical.
+    let mut with_attrs = m.clone();
+    with_attrs.normals = Some(
+        m.positions
+            .iter()
+            .map(|p| {
+                let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+                p.map(|c| c / l)
+            })
+            .collect(),
+    );
+    with_attrs.uvs = Some(m.positions.iter().map(|p| [p[0], p[1]]).collect());
+    let topo = Topology::build(&m).unwrap();
+    let frozen = frozen_faces(&topo, &[], &[5, 900, 4000], 2).unwrap();
+    let out = simplify(&with_attrs, &frozen, &small_blocks(2000)).unwrap();
+    assert_eq!(out.blocks, 8);
+    check_result(&with_attrs, &frozen, &out).unwrap();
+    for n in out.mesh.normals.as_ref().unwrap() {
+        let l = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        assert!((l - 1.0).abs() < 1e-4, "{n:?}");
+    }
+    // A UV seam (render copies of one position): one piece whatever the size.
+    let mut seamed = grid(100, |x, y| 0.05 * (9.0 * x).sin() * (7.0 * y).cos());
+    let uvs = seamed.positions.iter().map(|p| [p[0], p[1]]).collect();
+    cut_uv_seam(&mut seamed, 100, uvs);
+    let out = simplify(&seamed, &[], &small_blocks(2000)).unwrap();
     assert_eq!(out.blocks, 1);
+    check_result(&seamed, &[], &out).unwrap();
 }
 
 #[test]

@@ -235,6 +235,31 @@ impl WedgeQuadrics {
         self.space.dims()
     }
 
+    /// The records of render vertices `ids`, renumbered `0..ids.len()` in that order.
+    pub fn subset(&self, ids: &[u32]) -> WedgeQuadrics {
+        let mut data = Vec::with_capacity(ids.len() * self.stride);
+        for &r in ids {
+            data.extend_from_slice(self.rec(r));
+        }
+        WedgeQuadrics {
+            space: self.space.clone(),
+            stride: self.stride,
+            data,
+        }
+    }
+
+    /// Writes record `i` of `from` (a [`WedgeQuadrics::subset`] for `ids`) back to
+    /// render vertex `ids[i]`, for every `i` with `keep[i]`.
+    pub fn write_back(&mut self, ids: &[u32], keep: &[bool], from: &WedgeQuadrics) {
+        let st = self.stride;
+        for (i, &r) in ids.iter().enumerate() {
+            if keep[i] {
+                let o = r as usize * st;
+                self.data[o..o + st].copy_from_slice(&from.data[i * st..(i + 1) * st]);
+            }
+        }
+    }
+
     #[inline]
     fn rec(&self, r: u32) -> &[f64] {
         let o = r as usize * self.stride;

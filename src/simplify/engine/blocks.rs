@@ -25,8 +25,9 @@
 //!    are rebuilt, and the global loop continues from there with every check.
 //!
 //! The result depends on the blocks, not on the threads: it is the same on any number
-//! of threads. Meshes with attributes (normals, UVs, seams) run in one piece: their
-//! wedge bookkeeping is global.
+//! of threads. Normals and UVs go with their vertices (attribute quadrics included);
+//! meshes with seams (several render copies of one position) run in one piece, their
+//! corners being tracked over the whole mesh.
 
 use super::setup::Parts;
 use super::{Simplifier, LOCKED, REMOVED};
@@ -101,6 +102,15 @@ struct Block {
     faces: Vec<u32>,
 }
 
+/// A block's state after its run, to be sewn back.
+struct Done {
+    parts: Parts,
+    normals: Option<Vec<[f32; 3]>>,
+    uvs: Option<Vec<[f32; 2]>>,
+    collapses: usize,
+    max_cost: f64,
+}
+
 /// A block's cost curve from phase A: `(cost reached, live collapsible faces)` at two
 /// points.
 struct Level {
@@ -162,8 +172,9 @@ impl<'m> Simplifier<'m> {
         // brought lower works against its locked border.
         let most = 1usize << ((goal / MIN_GOAL).max(1.0).log2().floor() as u32).min(12);
         let k = part.blocks_for(self.live).min(most);
-        let plain = self.mesh.weld.is_empty() && self.attr.is_none() && self.normals.is_none();
-        let plain = plain && self.uvs.is_none();
+        // Seams (render copies of one position) are tracked per face corner over the
+        // whole mesh: such meshes run in one piece.
+        let plain = self.mesh.weld.is_empty();
         if k < 2 || !plain || goal * 2.0 > self.live as f64 {
             return false;
         }
@@ -232,16 +243,21 @@ impl<'m> Simplifier<'m> {
             let _ = s.run_to(0, &mut |_| true);
         });
         log::debug!("blocks: phase B at {:?}", t0.elapsed());
-        let done: Vec<(Parts, usize, f64)> = sims
+        let done: Vec<Done> = sims
             .into_iter()
-            .map(|s| (s.collapses, s.max_cost, s.into_parts()))
-            .map(|(c, m, p)| (p, c, m))
+            .map(|mut s| Done {
+                collapses: s.collapses,
+                max_cost: s.max_cost,
+                normals: s.normals.take(),
+                uvs: s.uvs.take(),
+                parts: s.into_parts(),
+            })
             .collect();
         log::debug!("blocks: into parts at {:?}", t0.elapsed());
-        for (b, (parts, collapses, max_cost)) in cut.into_iter().zip(done) {
-            self.sew(&b, parts);
-            self.collapses += collapses;
-            self.max_cost = self.max_cost.max(max_cost);
+        for (b, d) in cut.into_iter().zip(done) {
+            self.collapses += d.collapses;
+            self.max_cost = self.max_cost.max(d.max_cost);
+            self.sew(&b, d);
         }
         self.rebuild_connectivity();
         log::debug!("blocks: sewn at {:?}", t0.elapsed());
@@ -406,13 +422,20 @@ impl<'m> Simplifier<'m> {
                 .iter()
                 .map(|&f| self.frozen_face[f as usize])
                 .collect(),
-            attr: None,
+            attr: self.attr.as_ref().map(|wq| wq.subset(&verts)),
             single_wedge: Vec::new(),
             faces: lfaces.clone(),
         };
         let positions = parts.pos.iter().map(|p| p.map(|c| c as f32)).collect();
+        let mut mesh = Mesh::from_triangles(positions, lfaces);
+        let gather = |a: &[[f32; 3]]| verts.iter().map(|&v| a[v as usize]).collect();
+        mesh.normals = self.normals.as_deref().map(gather);
+        mesh.uvs = self
+            .uvs
+            .as_deref()
+            .map(|a| verts.iter().map(|&v| a[v as usize]).collect());
         let block = Block {
-            mesh: Mesh::from_triangles(positions, lfaces),
+            mesh,
             verts,
             interior,
             faces,
@@ -432,8 +455,27 @@ impl<'m> Simplifier<'m> {
             .count()
     }
 
-    /// Step 4 for one block: its interior vertices and its faces, written back.
-    fn sew(&mut self, b: &Block, p: Parts) {
+    /// Step 4 for one block: its interior vertices (with their attributes) and its
+    /// faces, written back.
+    fn sew(&mut self, b: &Block, d: Done) {
+        let p = d.parts;
+        if let (Some(wq), Some(from)) = (&mut self.attr, &p.attr) {
+            wq.write_back(&b.verts, &b.interior, from);
+        }
+        if let (Some(n), Some(from)) = (&mut self.normals, &d.normals) {
+            for (l, &v) in b.verts.iter().enumerate() {
+                if b.interior[l] {
+                    n[v as usize] = from[l];
+                }
+            }
+        }
+        if let (Some(uv), Some(from)) = (&mut self.uvs, &d.uvs) {
+            for (l, &v) in b.verts.iter().enumerate() {
+                if b.interior[l] {
+                    uv[v as usize] = from[l];
+                }
+            }
+        }
         for (l, &v) in b.verts.iter().enumerate() {
             if !b.interior[l] {
                 continue;

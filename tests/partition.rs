@@ -218,3 +218,33 @@ fn a_share_below_one_is_refused() {
         assert!(e.contains("partition share"), "{e}");
     }
 }
+
+#[test]
+fn unfreezing_after_the_blocks_releases_the_faces_it_names() {
+    // The LOD chain: frozen patches, a first level through the blocks, then part of
+    // the frozen set released (input face ids) and a coarser level.
+    let m = bumpy_sphere();
+    let topo = Topology::build(&m).unwrap();
+    let frozen = frozen_faces(&topo, &[], &[10, 3000, 7000, 9000], 2).unwrap();
+    let mut s = Simplifier::new(&m, &frozen, &small_blocks(5000)).unwrap();
+    s.run_to(5000, &mut |_| true).unwrap();
+    let first = s.snapshot();
+    assert_eq!(first.blocks, 8);
+    check_result(&m, &frozen, &first).unwrap();
+    let all: Vec<u32> = (0..m.faces.len() as u32)
+        .filter(|&f| frozen[f as usize])
+        .collect();
+    let (release, keep) = all.split_at(all.len() / 2);
+    s.unfreeze(release).unwrap();
+    assert_eq!(s.frozen_face_count(), keep.len());
+    s.run_to(1500, &mut |_| true).unwrap();
+    s.check_state().unwrap();
+    let mut still = vec![false; m.faces.len()];
+    for &f in keep {
+        still[f as usize] = true;
+    }
+    let second = s.snapshot();
+    check_result(&m, &still, &second).unwrap();
+    assert!(second.faces_out <= 1500 && second.faces_out + 2 >= 1500);
+    assert!(s.unfreeze(&[m.faces.len() as u32]).is_err());
+}

@@ -21,8 +21,9 @@
 //!    strict drift rule to [`Partition::share`] times its proportional part of the
 //!    budget;
 //! 4. the blocks' vertices and faces are written back in block order (blocks own
-//!    disjoint vertices and faces; border vertices did not change), the incidence lists
-//!    are rebuilt, and the global loop continues from there with every check.
+//!    disjoint vertices and faces; border vertices did not change), the state is
+//!    renumbered to what is left (so the global pass works on arrays of that size),
+//!    and the global loop continues from there with every check.
 //!
 //! The result depends on the blocks, not on the threads: it is the same on any number
 //! of threads. Normals and UVs go with their vertices (attribute quadrics included);
@@ -30,7 +31,7 @@
 //! corners being tracked over the whole mesh.
 
 use super::setup::Parts;
-use super::{Simplifier, LOCKED, REMOVED};
+use super::{Simplifier, LOCKED, NIL, REMOVED};
 use crate::mesh::Mesh;
 use crate::simplify::connectivity::Connectivity;
 use crate::{Error, Result};
@@ -259,7 +260,7 @@ impl<'m> Simplifier<'m> {
             self.max_cost = self.max_cost.max(d.max_cost);
             self.sew(&b, d);
         }
-        self.rebuild_connectivity();
+        self.compact();
         log::debug!("blocks: sewn at {:?}", t0.elapsed());
         log::debug!("blocks done: {} faces for the global pass", self.live);
         self.blocks = k;
@@ -493,31 +494,86 @@ impl<'m> Simplifier<'m> {
         }
     }
 
-    /// The incidence lists and counts of the sewn state.
-    fn rebuild_connectivity(&mut self) {
-        let faces = std::mem::take(&mut self.conn.faces);
-        let alive = std::mem::take(&mut self.conn.alive);
+    /// The sewn state, renumbered to its live faces and their vertices (ascending, so
+    /// input order is kept): the global pass then works on arrays the size of what is
+    /// left, not of the input. The snapshot maps back through `vertex_input` and
+    /// `face_input`.
+    fn compact(&mut self) {
+        let nf = self.conn.faces.len();
+        let face_input: Vec<u32> = (0..nf as u32)
+            .filter(|&f| self.conn.alive[f as usize])
+            .collect();
+        let mut used = vec![false; self.pos.len()];
+        for &f in &face_input {
+            for v in self.conn.faces[f as usize] {
+                used[v as usize] = true;
+            }
+        }
+        let vertex_input: Vec<u32> = (0..used.len() as u32)
+            .filter(|&v| used[v as usize])
+            .collect();
+        let mut vertex_compact = vec![u32::MAX; used.len()];
+        for (l, &v) in vertex_input.iter().enumerate() {
+            vertex_compact[v as usize] = l as u32;
+        }
+        let mut face_compact = vec![u32::MAX; nf];
+        for (l, &f) in face_input.iter().enumerate() {
+            face_compact[f as usize] = l as u32;
+        }
+        let faces: Vec<[u32; 3]> = face_input
+            .par_iter()
+            .map(|&f| self.conn.faces[f as usize].map(|v| vertex_compact[v as usize]))
+            .collect();
         let unlisted: Vec<bool> = faces
             .iter()
-            .zip(&alive)
-            .map(|(t, &a)| !a || t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+            .map(|t| t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
             .collect();
-        let mut conn = Connectivity::new(faces, Vec::new(), self.pos.len(), &unlisted);
-        conn.alive = alive;
-        self.conn = conn;
-        self.live = self.conn.alive.iter().filter(|&&a| a).count();
-        self.frozen_live = self
-            .frozen_face
+        let n = vertex_input.len();
+        self.conn = Connectivity::new(faces, Vec::new(), n, &unlisted);
+        self.frozen_face = face_input
             .iter()
-            .zip(&self.conn.alive)
-            .filter(|&(&z, &a)| z && a)
-            .count();
+            .map(|&f| self.frozen_face[f as usize])
+            .collect();
+        self.normal0 = face_input
+            .iter()
+            .map(|&f| self.normal0[f as usize])
+            .collect();
+        self.pos = vertex_input.iter().map(|&v| self.pos[v as usize]).collect();
+        self.moved = vertex_input
+            .iter()
+            .map(|&v| self.moved[v as usize])
+            .collect();
+        self.quad = vertex_input
+            .iter()
+            .map(|&v| self.quad[v as usize])
+            .collect();
+        self.flags = vertex_input
+            .iter()
+            .map(|&v| self.flags[v as usize])
+            .collect();
+        self.weld = (0..n as u32).collect();
+        self.refused_at = vec![NIL; n];
+        self.mark = vec![0; n];
+        self.stamp = 0;
+        if let Some(a) = &self.attr {
+            self.attr = Some(a.subset(&vertex_input));
+        }
+        if let Some(x) = &self.normals {
+            self.normals = Some(vertex_input.iter().map(|&v| x[v as usize]).collect());
+        }
+        if let Some(x) = &self.uvs {
+            self.uvs = Some(vertex_input.iter().map(|&v| x[v as usize]).collect());
+        }
+        self.live = face_input.len();
+        self.frozen_live = self.frozen_face.iter().filter(|&&z| z).count();
+        self.vertex_input = vertex_input;
+        self.face_input = face_input;
+        self.face_compact = face_compact;
         debug_assert!(self
             .conn
             .faces
             .iter()
-            .zip(&self.conn.alive)
-            .all(|(t, &a)| !a || t.iter().all(|&v| self.flags[v as usize] & REMOVED == 0)));
+            .all(|t| t.iter().all(|&v| self.flags[v as usize] & REMOVED == 0)));
     }
 }
 

@@ -121,6 +121,12 @@ pub struct Simplifier<'m> {
     single_stage: bool,
     /// Number of blocks the block stage used (1: none).
     blocks: usize,
+    /// After the block stage the state is renumbered to what is left: the input
+    /// vertex of every vertex and the input face of every face slot (empty: the
+    /// identity), and every input face's slot (`u32::MAX`: gone).
+    vertex_input: Vec<u32>,
+    face_input: Vec<u32>,
+    face_compact: Vec<u32>,
     /// The last entry tried: an identical entry right after it is a duplicate.
     last: Option<Entry>,
     // Scratch, reused across collapses.
@@ -325,17 +331,27 @@ impl<'m> Simplifier<'m> {
     }
 
     /// Releases the given input faces from the frozen set (for LOD chains going from
-    /// fine to coarse). Faces already not frozen are ignored.
+    /// fine to coarse). Faces already not frozen, or gone, are ignored.
     pub fn unfreeze(&mut self, faces: &[u32]) -> Result<()> {
-        let nf = self.conn.faces.len();
+        let nf_in = self.mesh.faces.len();
         for &f in faces {
-            if f as usize >= nf {
+            if f as usize >= nf_in {
                 return Err(Error::input(format!(
-                    "unfreeze: face {f} out of range ({nf} faces)"
+                    "unfreeze: face {f} out of range ({nf_in} faces)"
                 )));
             }
         }
-        for &f in faces {
+        let nf = self.conn.faces.len();
+        let slots: Vec<u32> = if self.face_compact.is_empty() {
+            faces.to_vec()
+        } else {
+            faces
+                .iter()
+                .map(|&f| self.face_compact[f as usize])
+                .filter(|&s| s != u32::MAX)
+                .collect()
+        };
+        for &f in &slots {
             if std::mem::replace(&mut self.frozen_face[f as usize], false) {
                 self.frozen_live -= 1;
             }

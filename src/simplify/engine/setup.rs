@@ -52,8 +52,12 @@ impl<'m> Simplifier<'m> {
         weights: &[f32],
         opts: &SimplifyOptions,
     ) -> Result<Self> {
+        let t0 = std::time::Instant::now();
         let parts = Self::prepare(mesh, given, frozen_faces, weights, opts)?;
-        Ok(Self::from_parts(mesh, parts, opts))
+        log::trace!("prepared in {:?}", t0.elapsed());
+        let s = Self::from_parts(mesh, parts, opts);
+        log::trace!("set up in {:?}", t0.elapsed());
+        Ok(s)
     }
 
     /// Steps 1–3 of the outline.
@@ -109,6 +113,7 @@ impl<'m> Simplifier<'m> {
             }
         }
         opts.partition.check()?;
+        let t_topo = std::time::Instant::now();
         if let Some(f) = first_fatal(mesh) {
             return Err(Error::input(format!("cannot simplify this mesh: {f}")));
         }
@@ -120,6 +125,10 @@ impl<'m> Simplifier<'m> {
         let n = mesh.positions.len();
         let weld = mesh.weld_ids();
         let faces = topo.faces.clone();
+        log::trace!(
+            "checks and topology of {nf} faces in {:?}",
+            t_topo.elapsed()
+        );
         let inert: Vec<bool> = faces
             .par_iter()
             .with_min_len(CHUNK)
@@ -337,6 +346,9 @@ impl<'m> Simplifier<'m> {
             queued: false,
             single_stage: false,
             blocks: 1,
+            vertex_input: Vec::new(),
+            face_input: Vec::new(),
+            face_compact: Vec::new(),
             last: None,
             mark: vec![0; n],
             stamp: 0,

@@ -7,10 +7,31 @@ use crate::mesh::Mesh;
 use crate::simplify::Simplified;
 
 impl<'m> Simplifier<'m> {
+    /// The input vertex of (render) vertex `r` of the working state.
+    #[inline]
+    fn input_vertex(&self, r: u32) -> u32 {
+        if self.vertex_input.is_empty() {
+            r
+        } else {
+            self.vertex_input[r as usize]
+        }
+    }
+
+    /// The input face of face slot `f` of the working state.
+    #[inline]
+    fn input_face(&self, f: usize) -> u32 {
+        if self.face_input.is_empty() {
+            f as u32
+        } else {
+            self.face_input[f]
+        }
+    }
+
     /// The current mesh and its bookkeeping.
     pub fn snapshot(&self) -> Simplified {
         let m = self.mesh;
-        let nv = m.positions.len();
+        // Working ids (the input's, or after the block stage the renumbered ones).
+        let nv = self.weld.len();
         let nf = self.conn.faces.len();
         let mut new_id = vec![u32::MAX; nv];
         for f in 0..nf {
@@ -20,39 +41,41 @@ impl<'m> Simplifier<'m> {
                 }
             }
         }
-        let mut vertex_origin = Vec::new();
+        // Surviving vertices as working ids, in order (the input's order).
+        let mut kept = Vec::new();
         for (r, id) in new_id.iter_mut().enumerate() {
             if *id == 0 {
-                *id = vertex_origin.len() as u32;
-                vertex_origin.push(r as u32);
+                *id = kept.len() as u32;
+                kept.push(r as u32);
             }
         }
-        let positions: Vec<[f32; 3]> = vertex_origin
+        let vertex_origin: Vec<u32> = kept.iter().map(|&r| self.input_vertex(r)).collect();
+        let positions: Vec<[f32; 3]> = kept
             .iter()
             .map(|&r| {
                 let root = self.weld[r as usize] as usize;
                 if self.moved[root] {
                     self.pos[root].map(|c| c as f32)
                 } else {
-                    m.positions[r as usize]
+                    m.positions[self.input_vertex(r) as usize]
                 }
             })
             .collect();
         let normals = self
             .normals
             .as_ref()
-            .map(|n| vertex_origin.iter().map(|&r| n[r as usize]).collect());
+            .map(|n| kept.iter().map(|&r| n[r as usize]).collect());
         let uvs = self
             .uvs
             .as_ref()
-            .map(|n| vertex_origin.iter().map(|&r| n[r as usize]).collect());
+            .map(|n| kept.iter().map(|&r| n[r as usize]).collect());
         let mut faces = Vec::with_capacity(self.live);
         let mut face_origin = Vec::with_capacity(self.live);
         let mut frozen = Vec::with_capacity(self.live);
         for f in 0..nf {
             if self.conn.alive[f] {
                 faces.push(self.corner_ids(f).map(|r| new_id[r as usize]));
-                face_origin.push(f as u32);
+                face_origin.push(self.input_face(f));
                 frozen.push(self.frozen_face[f]);
             }
         }
@@ -65,8 +88,7 @@ impl<'m> Simplifier<'m> {
         } else {
             // Representative of each weld class: its first surviving copy.
             let mut rep = vec![u32::MAX; nv];
-            vertex_origin
-                .iter()
+            kept.iter()
                 .enumerate()
                 .map(|(i, &r)| {
                     let root = self.weld[r as usize] as usize;
@@ -120,7 +142,7 @@ impl<'m> Simplifier<'m> {
             face_origin,
             frozen,
             frozen_faces,
-            faces_in: nf,
+            faces_in: m.faces.len(),
             target: self.target,
             target_reached,
             reason,
@@ -162,7 +184,8 @@ impl<'m> Simplifier<'m> {
                         return Err(format!("frozen face {f}: vertex {v} moved"));
                     }
                 }
-                if self.corner_ids(f) != self.mesh.faces[f] {
+                let input = self.corner_ids(f).map(|r| self.input_vertex(r));
+                if input != self.mesh.faces[self.input_face(f) as usize] {
                     return Err(format!("frozen face {f} changed its corners"));
                 }
             }

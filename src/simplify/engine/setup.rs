@@ -155,23 +155,22 @@ impl<'m> Simplifier<'m> {
                 }
             }
         }
-        // Face planes, then every vertex's sum over its faces in face order (the order
-        // a serial pass over the faces would add them in), both in parallel.
-        let plane = |f: usize| -> Option<([f64; 3], Quadric)> {
-            if inert[f] {
-                return None;
-            }
-            let t = faces[f];
-            let [a, b, c] = t.map(|v| pos[v as usize]);
-            let nrm = cross(sub(b, a), sub(c, a));
-            let area2 = dot(nrm, nrm).sqrt();
-            unit(nrm).map(|nu| (nu, Quadric::from_plane(nu, -dot(nu, a), 0.5 * area2)))
-        };
-        let fnormal: Vec<[f64; 3]> = (0..nf)
+        // Face planes (unit normal and half the area; zero normal: degenerate or inert),
+        // then every vertex's sum over its faces in face order (the order a serial
+        // pass over the faces would add them in), both in parallel.
+        let (fnormal, half_area): (Vec<[f64; 3]>, Vec<f64>) = (0..nf)
             .into_par_iter()
             .with_min_len(CHUNK)
-            .map(|f| plane(f).map_or([0.0; 3], |p| p.0))
-            .collect();
+            .map(|f| {
+                if inert[f] {
+                    return ([0.0; 3], 0.0);
+                }
+                let [a, b, c] = faces[f].map(|v| pos[v as usize]);
+                let nrm = cross(sub(b, a), sub(c, a));
+                let area2 = dot(nrm, nrm).sqrt();
+                unit(nrm).map_or(([0.0; 3], 0.0), |nu| (nu, 0.5 * area2))
+            })
+            .unzip();
         let (mut quad, mut flags): (Vec<Quadric>, Vec<u8>) = (0..n as u32)
             .into_par_iter()
             .with_min_len(CHUNK)
@@ -179,15 +178,18 @@ impl<'m> Simplifier<'m> {
                 let mut q = Quadric::default();
                 let mut flag = 0u8;
                 for &f in topo.vertex_faces(v) {
-                    if inert[f as usize] {
+                    let f = f as usize;
+                    if inert[f] {
                         flag |= LOCKED;
-                    } else if let Some((_, p)) = plane(f as usize) {
-                        q.add_assign(&p);
+                    } else if fnormal[f] != [0.0; 3] {
+                        let (nu, a) = (fnormal[f], pos[faces[f][0] as usize]);
+                        q.add_assign(&Quadric::from_plane(nu, -dot(nu, a), half_area[f]));
                     }
                 }
                 (q, flag)
             })
             .unzip();
+        drop(half_area);
         // Constraint planes through an edge, perpendicular to face f.
         let constrain = |quad: &mut Vec<Quadric>, a: u32, b: u32, f: usize, weight: f64| {
             let (pa, pb) = (pos[a as usize], pos[b as usize]);

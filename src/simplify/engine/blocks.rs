@@ -55,7 +55,7 @@ pub struct Partition {
 impl Default for Partition {
     fn default() -> Self {
         Partition {
-            block_faces: 32_768,
+            block_faces: 16_384,
             share: 1.5,
         }
     }

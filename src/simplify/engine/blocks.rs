@@ -18,8 +18,11 @@
 //!    on a border and is locked while the blocks run;
 //! 3. each block becomes a [`Simplifier`] of its own (local numbering, the global
 //!    quadrics, flags, input normals and frozen faces), run in parallel under the
-//!    strict drift rule to [`Partition::share`] times its proportional part of the
-//!    budget;
+//!    strict drift rule: phase A takes it to 4 and 2 times its part of
+//!    [`Partition::share`] × the budget (or half and a quarter of the way there, when
+//!    nearer) and notes the cost reached at each; phase B collapses, in every block,
+//!    everything cheaper than one cost bound at which those cost curves (a power law
+//!    per block) add up to the goal, as the global greedy order would;
 //! 4. the blocks' vertices and faces are written back in block order (blocks own
 //!    disjoint vertices and faces; border vertices did not change), the state is
 //!    renumbered to what is left (so the global pass works on arrays of that size),
@@ -176,7 +179,8 @@ impl<'m> Simplifier<'m> {
         // Seams (render copies of one position) are tracked per face corner over the
         // whole mesh: such meshes run in one piece.
         let plain = self.mesh.weld.is_empty();
-        if k < 2 || !plain || goal * 2.0 > self.live as f64 {
+        // Nothing worth cutting for when the goal is most of what there is.
+        if k < 2 || !plain || goal >= 0.9 * self.live as f64 {
             return false;
         }
         let t0 = std::time::Instant::now();
@@ -205,8 +209,8 @@ impl<'m> Simplifier<'m> {
             })
             .collect();
         log::debug!("blocks: simplifiers at {:?}", t0.elapsed());
-        // Phase A: every block's collapsible faces (those without a locked vertex) to
-        // 4 and then 2 times their proportional part of the goal, noting the cost
+        // Phase A: every block's collapsible faces (those without a locked vertex)
+        // towards their proportional part of the goal in two steps, noting the cost
         // reached at each (the largest collapse cost so far).
         let fixed: Vec<usize> = sims.par_iter().map(|s| s.faces_with_locks()).collect();
         let free: f64 = sims
@@ -218,10 +222,14 @@ impl<'m> Simplifier<'m> {
             .par_iter_mut()
             .zip(&fixed)
             .map(|(s, &fixed)| {
-                let share = (s.live - fixed) as f64 / free.max(1.0) * goal;
+                let own = (s.live - fixed) as f64;
+                let share = own / free.max(1.0) * goal;
                 let mut at = [(0.0, 0usize); 2];
-                for (i, m) in [4.0f64, 2.0].into_iter().enumerate() {
-                    let _ = s.run_to(fixed + (m * share).ceil() as usize, &mut |_| true);
+                // 4 and 2 times the share, or half and a quarter of the way down to
+                // it when that is nearer (a goal of most of the faces: a first LOD).
+                for (i, (m, w)) in [(4.0f64, 0.5), (2.0, 0.25)].into_iter().enumerate() {
+                    let faces = (m * share).min(share + w * (own - share).max(0.0));
+                    let _ = s.run_to(fixed + faces.ceil() as usize, &mut |_| true);
                     at[i] = (s.max_cost, s.live.saturating_sub(fixed));
                 }
                 Level { at }

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{cut_uv_seam, grid, sphere, torus};
+use common::{cut_uv_seam, grid, radial_normals, sphere, torus};
 use densify::mesh::{frozen_faces, Topology};
 use densify::metro::{MetroOptions, Reference};
 use densify::simplify::{check::check_result, simplify, Partition, Simplifier, SimplifyOptions};
@@ -158,15 +158,7 @@ fn small_meshes_and_seams_run_in_one_piece_attributes_in_blocks() {
     // Normals and UVs without seams go with their vertices into the blocks: the
     // result keeps its attributes finite and unit, frozen faces bit-identical.
     let mut with_attrs = m.clone();
-    with_attrs.normals = Some(
-        m.positions
-            .iter()
-            .map(|p| {
-                let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-                p.map(|c| c / l)
-            })
-            .collect(),
-    );
+    with_attrs.normals = Some(radial_normals(&m));
     with_attrs.uvs = Some(m.positions.iter().map(|p| [p[0], p[1]]).collect());
     let topo = Topology::build(&m).unwrap();
     let frozen = frozen_faces(&topo, &[], &[5, 900, 4000], 2).unwrap();

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{cut_uv_seam, grid, sphere, Rng};
+use common::{cut_uv_seam, grid, radial_normals, sphere, Rng};
 use densify::mesh::{frozen_faces, Topology};
 use densify::simplify::{check::check_result, simplify, SimplifyOptions};
 use densify::Mesh;
@@ -147,15 +147,7 @@ fn sphere_with_normals_keeps_them_close_to_the_true_normals() {
     // with attribute quadrics as well as with interpolation (the sphere's faces are
     // nearly tangent, so both are accurate). Frozen faces are checked on the way.
     let mut m = sphere(3);
-    m.normals = Some(
-        m.positions
-            .iter()
-            .map(|p| {
-                let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-                p.map(|c| c / l)
-            })
-            .collect(),
-    );
+    m.normals = Some(radial_normals(&m));
     let topo = Topology::build(&m).unwrap();
     let frozen = frozen_faces(&topo, &[], &[3], 1).unwrap();
     let target = m.faces.len() / 4;

@@ -136,6 +136,18 @@ impl Rng {
     }
 }
 
+/// The unit vector from the origin to every vertex: the exact normals of a sphere
+/// about the origin.
+pub fn radial_normals(m: &Mesh) -> Vec<[f32; 3]> {
+    m.positions
+        .iter()
+        .map(|p| {
+            let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+            p.map(|c| c / l)
+        })
+        .collect()
+}
+
 /// Unit icosphere with `k` subdivisions (20·4^k faces).
 pub fn sphere(k: usize) -> Mesh {
     densify::mesh::shapes::icosphere(k as u32, 1.0)

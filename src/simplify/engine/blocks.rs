@@ -170,8 +170,25 @@ impl<'m> Simplifier<'m> {
     /// module docs), leaving the state ready for the global pass. Returns whether it
     /// ran.
     pub(super) fn run_blocks(&mut self, target: usize) -> bool {
+        let share = self.opts.partition.share;
+        let Some(k) = self.block_round(target, share, 0) else {
+            return false;
+        };
+        self.blocks = k;
+        // A second round cut along other axes: the first round's strips along its
+        // cuts now lie inside blocks, so it can go nearer the budget.
+        if let Some(k2) = self.block_round(target, 1.0 + 0.5 * (share - 1.0), 1) {
+            log::debug!("second round: {k2} blocks, {} faces left", self.live);
+        }
+        true
+    }
+
+    /// One round of the block stage towards `share` × `target`, the cuts choosing the
+    /// `axis_rank`-th longest axis of each part (0: the longest). Returns the number
+    /// of blocks, or `None` when the round does not apply.
+    fn block_round(&mut self, target: usize, share: f64, axis_rank: usize) -> Option<usize> {
         let part = self.opts.partition;
-        let goal = part.share * target as f64;
+        let goal = share * target as f64;
         // No more blocks than leave each at least MIN_GOAL faces of the goal: a block
         // brought lower works against its locked border.
         let most = 1usize << ((goal / MIN_GOAL).max(1.0).log2().floor() as u32).min(12);
@@ -181,10 +198,10 @@ impl<'m> Simplifier<'m> {
         let plain = self.mesh.weld.is_empty();
         // Nothing worth cutting for when the goal is most of what there is.
         if k < 2 || !plain || goal >= 0.9 * self.live as f64 {
-            return false;
+            return None;
         }
         let t0 = std::time::Instant::now();
-        let blocks = self.split(k);
+        let blocks = self.split(k, axis_rank);
         let owner = self.owners(&blocks);
         let local: Vec<AtomicU32> = (0..self.pos.len())
             .map(|_| AtomicU32::new(u32::MAX))
@@ -218,6 +235,15 @@ impl<'m> Simplifier<'m> {
             .zip(&fixed)
             .map(|(s, &x)| (s.live - x) as f64)
             .sum();
+        // Never below its proportional part of the budget itself, whatever the bound:
+        // together the blocks then leave the global pass at least the budget.
+        let floors: Vec<usize> = sims
+            .iter()
+            .zip(&fixed)
+            .map(|(s, &x)| {
+                x + ((s.live - x) as f64 / free.max(1.0) * target as f64).ceil() as usize
+            })
+            .collect();
         let levels: Vec<Level> = sims
             .par_iter_mut()
             .zip(&fixed)
@@ -247,9 +273,9 @@ impl<'m> Simplifier<'m> {
                 levels.iter().map(|l| l.at[1].1).sum::<usize>() + fixed.iter().sum::<usize>();
             log::debug!("{k} blocks, {border} border vertices, goal {goal:.0} faces; phase A left {a}, cost bound {tau:e}");
         }
-        sims.par_iter_mut().for_each(|s| {
+        sims.par_iter_mut().zip(&floors).for_each(|(s, &floor)| {
             s.opts.max_error = Some(tau);
-            let _ = s.run_to(0, &mut |_| true);
+            let _ = s.run_to(floor, &mut |_| true);
         });
         log::debug!("blocks: phase B at {:?}", t0.elapsed());
         let done: Vec<Done> = sims
@@ -269,16 +295,18 @@ impl<'m> Simplifier<'m> {
             self.sew(&b, d);
         }
         self.compact();
-        log::debug!("blocks: sewn at {:?}", t0.elapsed());
-        log::debug!("blocks done: {} faces for the global pass", self.live);
-        self.blocks = k;
-        true
+        log::debug!(
+            "blocks: sewn at {:?}, {} faces left",
+            t0.elapsed(),
+            self.live
+        );
+        Some(k)
     }
 
     /// Step 1: the live faces in `k` blocks, each ascending. The cuts are the
     /// medians of a regular sample of the face centroids (about [`SAMPLE_PER_BLOCK`]
     /// per block); every face then goes down the cut tree, in parallel.
-    fn split(&self, k: usize) -> Vec<Vec<u32>> {
+    fn split(&self, k: usize, axis_rank: usize) -> Vec<Vec<u32>> {
         let centroid = |f: u32| -> [f64; 3] {
             let t = self.conn.faces[f as usize];
             std::array::from_fn(|d| {
@@ -296,7 +324,7 @@ impl<'m> Simplifier<'m> {
             .map(|f| (f, centroid(f)))
             .collect();
         let mut cuts = vec![Cut::default(); k - 1];
-        bisect(&mut sample, k, 0, &mut cuts);
+        bisect(&mut sample, k, axis_rank, 0, &mut cuts);
         let block_of: Vec<u32> = (0..nf as u32)
             .into_par_iter()
             .with_min_len(4096)
@@ -574,9 +602,26 @@ impl<'m> Simplifier<'m> {
         }
         self.live = face_input.len();
         self.frozen_live = self.frozen_face.iter().filter(|&&z| z).count();
-        self.vertex_input = vertex_input;
-        self.face_input = face_input;
-        self.face_compact = face_compact;
+        // After an earlier renumbering, compose with it.
+        if self.vertex_input.is_empty() {
+            self.vertex_input = vertex_input;
+            self.face_input = face_input;
+            self.face_compact = face_compact;
+        } else {
+            self.vertex_input = vertex_input
+                .iter()
+                .map(|&v| self.vertex_input[v as usize])
+                .collect();
+            self.face_input = face_input
+                .iter()
+                .map(|&f| self.face_input[f as usize])
+                .collect();
+            for slot in &mut self.face_compact {
+                if *slot != u32::MAX {
+                    *slot = face_compact[*slot as usize];
+                }
+            }
+        }
         debug_assert!(self
             .conn
             .faces
@@ -599,11 +644,17 @@ struct Cut {
     id: u32,
 }
 
-/// Recursive median bisection of `items` along the longest axis of each part's
-/// centroid box, into `k` (a power of two) parts; the cut of tree node `node` (root 0,
+/// Recursive median bisection of `items` along the `axis_rank`-th longest axis of
+/// each part's centroid box (0: the longest), into `k` (a power of two) parts; the cut of tree node `node` (root 0,
 /// children `2i + 1` and `2i + 2`) goes into `cuts`. Ties order by face id, so the cut
 /// is a function of the input alone.
-fn bisect(items: &mut [(u32, [f64; 3])], k: usize, node: usize, cuts: &mut [Cut]) {
+fn bisect(
+    items: &mut [(u32, [f64; 3])],
+    k: usize,
+    axis_rank: usize,
+    node: usize,
+    cuts: &mut [Cut],
+) {
     if k < 2 {
         return;
     }
@@ -623,9 +674,9 @@ fn bisect(items: &mut [(u32, [f64; 3])], k: usize, node: usize, cuts: &mut [Cut]
                 hi[d] = hi[d].max(c[d]);
             }
         }
-        let axis = (0..3)
-            .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
-            .unwrap_or(0);
+        let mut axes = [0usize, 1, 2];
+        axes.sort_by(|&a, &b| (hi[b] - lo[b]).total_cmp(&(hi[a] - lo[a])).then(a.cmp(&b)));
+        let axis = axes[axis_rank.min(2)];
         let mid = items.len() / 2;
         items.select_nth_unstable_by(mid, |x, y| {
             x.1[axis].total_cmp(&y.1[axis]).then(x.0.cmp(&y.0))
@@ -638,8 +689,8 @@ fn bisect(items: &mut [(u32, [f64; 3])], k: usize, node: usize, cuts: &mut [Cut]
     }
     let mid = items.len() / 2;
     let (a, b) = items.split_at_mut(mid);
-    bisect(a, k / 2, 2 * node + 1, cuts);
-    bisect(b, k / 2, 2 * node + 2, cuts);
+    bisect(a, k / 2, axis_rank, 2 * node + 1, cuts);
+    bisect(b, k / 2, axis_rank, 2 * node + 2, cuts);
 }
 #[cfg(test)]
 mod tests {
@@ -671,7 +722,7 @@ mod tests {
             .collect();
         let all = items.clone();
         let mut cuts = vec![Cut::default(); 3];
-        bisect(&mut items, 4, 0, &mut cuts);
+        bisect(&mut items, 4, 0, 0, &mut cuts);
         assert!(cuts.iter().all(|c| c.axis == 1));
         for (id, c) in all {
             let mut node = 0;

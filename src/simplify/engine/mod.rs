@@ -241,18 +241,11 @@ impl<'m> Simplifier<'m> {
     ) -> Result<()> {
         self.target = target;
         self.stopped_by_error = false;
-        let faces_in = self.conn.faces.len();
+        let faces_in = self.mesh.faces.len();
         if !self.queued {
             self.queued = true;
             if self.run_blocks(target) {
-                let p = Progress {
-                    faces: self.live,
-                    target,
-                    faces_in,
-                };
-                if !progress(&p) {
-                    return Err(Error::Cancelled);
-                }
+                self.report(target, faces_in, progress)?;
             }
             let t0 = std::time::Instant::now();
             self.requeue_all();
@@ -313,14 +306,7 @@ impl<'m> Simplifier<'m> {
                     since += 1;
                     if since >= PROGRESS_EVERY {
                         since = 0;
-                        let p = Progress {
-                            faces: self.live,
-                            target,
-                            faces_in,
-                        };
-                        if !progress(&p) {
-                            return Err(Error::Cancelled);
-                        }
+                        self.report(target, faces_in, progress)?;
                     }
                 }
                 Outcome::Refused => self.refuse(a, b),
@@ -328,6 +314,25 @@ impl<'m> Simplifier<'m> {
             }
         }
         Ok(())
+    }
+
+    /// Calls the progress callback; [`Error::Cancelled`] when it says stop.
+    fn report(
+        &self,
+        target: usize,
+        faces_in: usize,
+        progress: &mut dyn FnMut(&Progress) -> bool,
+    ) -> Result<()> {
+        let p = Progress {
+            faces: self.live,
+            target,
+            faces_in,
+        };
+        if progress(&p) {
+            Ok(())
+        } else {
+            Err(Error::Cancelled)
+        }
     }
 
     /// Releases the given input faces from the frozen set (for LOD chains going from

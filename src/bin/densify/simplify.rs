@@ -69,13 +69,13 @@ pub struct Args {
     /// of the whole UV extent costs like this many bounding-box diagonals.
     #[arg(long, default_value_t = densify::simplify::DEFAULT_UV_WEIGHT)]
     uv_weight: f64,
-    /// Faces per parallel block, about: meshes of at least twice this many faces are cut
-    /// into blocks whose interiors collapse in parallel before one global pass
-    /// (0: always one piece).
+    /// Faces per parallel block, about: meshes of at least twice this many faces (and
+    /// no seams) are cut into blocks whose interiors collapse in parallel, in two
+    /// rounds, before one global pass (0: always one piece).
     #[arg(long, default_value_t = densify::simplify::Partition::default().block_faces, value_name = "N")]
     block_faces: usize,
-    /// How far the parallel blocks go, in multiples of their share of the budget (at
-    /// least 1; higher leaves more to the global pass).
+    /// How far the parallel blocks go: the first round to S times the budget, the
+    /// second to (1 + S) / 2 times (at least 1; higher leaves more to the global pass).
     #[arg(long, default_value_t = densify::simplify::Partition::default().share, value_name = "S")]
     block_share: f64,
     /// Output mesh; the format follows the extension.

@@ -24,9 +24,15 @@
 //!    everything cheaper than one cost bound at which those cost curves (a power law
 //!    per block) add up to the goal, as the global greedy order would;
 //! 4. the blocks' vertices and faces are written back in block order (blocks own
-//!    disjoint vertices and faces; border vertices did not change), the state is
-//!    renumbered to what is left (so the global pass works on arrays of that size),
-//!    and the global loop continues from there with every check.
+//!    disjoint vertices and faces; border vertices did not change), and the state is
+//!    renumbered to what is left (so what follows works on arrays of that size);
+//! 5. a second round does 1–4 again with the cuts along the second-longest axis of
+//!    each part, towards 1.25 × the budget (for the default share): the strips of
+//!    full-resolution faces along the first round's cuts now lie inside blocks;
+//! 6. the global loop continues from there with every check.
+//!
+//! No block goes below its proportional part of the budget itself, whatever the cost
+//! bound, so the global pass always has at least the budget to work down from.
 //!
 //! The result depends on the blocks, not on the threads: it is the same on any number
 //! of threads. Normals and UVs go with their vertices (attribute quadrics included);
@@ -49,9 +55,9 @@ pub struct Partition {
     /// to its face count divided by this, and runs in one piece when that is below 2.
     /// 0 turns partitioning off.
     pub block_faces: usize,
-    /// How far the blocks go: each stops at `share` times its proportional part of the
-    /// budget (at least 1), and the global pass does the rest. Higher leaves more to
-    /// the global greedy order (closer to the unpartitioned result, slower).
+    /// How far the blocks go: the first round aims at `share` times the budget, the
+    /// second at `(1 + share) / 2` times (at least 1), and the global pass does the
+    /// rest. Higher leaves more to the global greedy order (slower).
     pub share: f64,
 }
 

@@ -456,27 +456,20 @@ impl<'m> Simplifier<'m> {
                 .map(|t| t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
                 .collect(),
             alive: vec![true; faces.len()],
-            pos: verts.iter().map(|&v| self.pos[v as usize]).collect(),
-            moved: verts.iter().map(|&v| self.moved[v as usize]).collect(),
-            quad: verts.iter().map(|&v| self.quad[v as usize]).collect(),
+            pos: gather(&self.pos, &verts),
+            moved: gather(&self.moved, &verts),
+            quad: gather(&self.quad, &verts),
             flags,
-            normal0: faces.iter().map(|&f| self.normal0[f as usize]).collect(),
-            frozen_face: faces
-                .iter()
-                .map(|&f| self.frozen_face[f as usize])
-                .collect(),
+            normal0: gather(&self.normal0, &faces),
+            frozen_face: gather(&self.frozen_face, &faces),
             attr: self.attr.as_ref().map(|wq| wq.subset(&verts)),
             single_wedge: Vec::new(),
             faces: lfaces.clone(),
         };
         let positions = parts.pos.iter().map(|p| p.map(|c| c as f32)).collect();
         let mut mesh = Mesh::from_triangles(positions, lfaces);
-        let gather = |a: &[[f32; 3]]| verts.iter().map(|&v| a[v as usize]).collect();
-        mesh.normals = self.normals.as_deref().map(gather);
-        mesh.uvs = self
-            .uvs
-            .as_deref()
-            .map(|a| verts.iter().map(|&v| a[v as usize]).collect());
+        mesh.normals = self.normals.as_deref().map(|a| gather(a, &verts));
+        mesh.uvs = self.uvs.as_deref().map(|a| gather(a, &verts));
         let block = Block {
             mesh,
             verts,
@@ -572,27 +565,12 @@ impl<'m> Simplifier<'m> {
             .collect();
         let n = vertex_input.len();
         self.conn = Connectivity::new(faces, Vec::new(), n, &unlisted);
-        self.frozen_face = face_input
-            .iter()
-            .map(|&f| self.frozen_face[f as usize])
-            .collect();
-        self.normal0 = face_input
-            .iter()
-            .map(|&f| self.normal0[f as usize])
-            .collect();
-        self.pos = vertex_input.iter().map(|&v| self.pos[v as usize]).collect();
-        self.moved = vertex_input
-            .iter()
-            .map(|&v| self.moved[v as usize])
-            .collect();
-        self.quad = vertex_input
-            .iter()
-            .map(|&v| self.quad[v as usize])
-            .collect();
-        self.flags = vertex_input
-            .iter()
-            .map(|&v| self.flags[v as usize])
-            .collect();
+        self.frozen_face = gather(&self.frozen_face, &face_input);
+        self.normal0 = gather(&self.normal0, &face_input);
+        self.pos = gather(&self.pos, &vertex_input);
+        self.moved = gather(&self.moved, &vertex_input);
+        self.quad = gather(&self.quad, &vertex_input);
+        self.flags = gather(&self.flags, &vertex_input);
         self.weld = (0..n as u32).collect();
         self.refused_at = vec![NIL; n];
         self.mark = vec![0; n];
@@ -601,10 +579,10 @@ impl<'m> Simplifier<'m> {
             self.attr = Some(a.subset(&vertex_input));
         }
         if let Some(x) = &self.normals {
-            self.normals = Some(vertex_input.iter().map(|&v| x[v as usize]).collect());
+            self.normals = Some(gather(x, &vertex_input));
         }
         if let Some(x) = &self.uvs {
-            self.uvs = Some(vertex_input.iter().map(|&v| x[v as usize]).collect());
+            self.uvs = Some(gather(x, &vertex_input));
         }
         self.live = face_input.len();
         self.frozen_live = self.frozen_face.iter().filter(|&&z| z).count();
@@ -614,14 +592,8 @@ impl<'m> Simplifier<'m> {
             self.face_input = face_input;
             self.face_compact = face_compact;
         } else {
-            self.vertex_input = vertex_input
-                .iter()
-                .map(|&v| self.vertex_input[v as usize])
-                .collect();
-            self.face_input = face_input
-                .iter()
-                .map(|&f| self.face_input[f as usize])
-                .collect();
+            self.vertex_input = gather(&self.vertex_input, &vertex_input);
+            self.face_input = gather(&self.face_input, &face_input);
             for slot in &mut self.face_compact {
                 if *slot != u32::MAX {
                     *slot = face_compact[*slot as usize];
@@ -634,6 +606,11 @@ impl<'m> Simplifier<'m> {
             .iter()
             .all(|t| t.iter().all(|&v| self.flags[v as usize] & REMOVED == 0)));
     }
+}
+
+/// `values[i]` for every `i` of `ids`, in that order.
+fn gather<T: Copy>(values: &[T], ids: &[u32]) -> Vec<T> {
+    ids.iter().map(|&i| values[i as usize]).collect()
 }
 
 /// Fewest faces of the goal per block (see [`Simplifier::run_blocks`]).

@@ -40,7 +40,7 @@
 //! corners being tracked over the whole mesh.
 
 use super::setup::Parts;
-use super::{Simplifier, LOCKED, NIL, REMOVED};
+use super::{repeats_vertex, Simplifier, LOCKED, NIL, REMOVED};
 use crate::mesh::Mesh;
 use crate::simplify::connectivity::Connectivity;
 use crate::{Error, Result};
@@ -207,8 +207,9 @@ impl<'m> Simplifier<'m> {
             return None;
         }
         let t0 = std::time::Instant::now();
-        let blocks = self.split(k, axis_rank);
-        let owner = self.owners(&blocks);
+        let (blocks, block_of) = self.split(k, axis_rank);
+        let owner = self.owners(&block_of);
+        drop(block_of);
         let local: Vec<AtomicU32> = (0..self.pos.len())
             .map(|_| AtomicU32::new(u32::MAX))
             .collect();
@@ -312,7 +313,8 @@ impl<'m> Simplifier<'m> {
     /// Step 1: the live faces in `k` blocks, each ascending. The cuts are the
     /// medians of a regular sample of the face centroids (about [`SAMPLE_PER_BLOCK`]
     /// per block); every face then goes down the cut tree, in parallel.
-    fn split(&self, k: usize, axis_rank: usize) -> Vec<Vec<u32>> {
+    /// Also returns the block of every face slot (`u32::MAX`: dead).
+    fn split(&self, k: usize, axis_rank: usize) -> (Vec<Vec<u32>>, Vec<u32>) {
         let centroid = |f: u32| -> [f64; 3] {
             let t = self.conn.faces[f as usize];
             std::array::from_fn(|d| {
@@ -354,18 +356,12 @@ impl<'m> Simplifier<'m> {
                 out[b as usize].push(f as u32);
             }
         }
-        out
+        (out, block_of)
     }
 
-    /// Step 2: the block owning each vertex (from its listed faces), [`BORDER`] or
-    /// [`NONE`].
-    fn owners(&self, blocks: &[Vec<u32>]) -> Vec<u32> {
-        let mut block_of = vec![u32::MAX; self.conn.faces.len()];
-        for (b, faces) in blocks.iter().enumerate() {
-            for &f in faces {
-                block_of[f as usize] = b as u32;
-            }
-        }
+    /// Step 2: the block owning each vertex (from its listed faces and `block_of`,
+    /// the block of every face), [`BORDER`] or [`NONE`].
+    fn owners(&self, block_of: &[u32]) -> Vec<u32> {
         (0..self.pos.len() as u32)
             .into_par_iter()
             .with_min_len(4096)
@@ -451,10 +447,7 @@ impl<'m> Simplifier<'m> {
             .collect();
         let parts = Parts {
             weld: (0..verts.len() as u32).collect(),
-            inert: lfaces
-                .iter()
-                .map(|t| t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
-                .collect(),
+            inert: lfaces.iter().map(repeats_vertex).collect(),
             alive: vec![true; faces.len()],
             pos: gather(&self.pos, &verts),
             moved: gather(&self.moved, &verts),
@@ -559,10 +552,7 @@ impl<'m> Simplifier<'m> {
             .par_iter()
             .map(|&f| self.conn.faces[f as usize].map(|v| vertex_compact[v as usize]))
             .collect();
-        let unlisted: Vec<bool> = faces
-            .iter()
-            .map(|t| t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
-            .collect();
+        let unlisted: Vec<bool> = faces.iter().map(repeats_vertex).collect();
         let n = vertex_input.len();
         self.conn = Connectivity::new(faces, Vec::new(), n, &unlisted);
         self.frozen_face = gather(&self.frozen_face, &face_input);

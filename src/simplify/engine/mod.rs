@@ -62,6 +62,13 @@ enum Outcome {
 /// same slot. Stops drift: a chain of small rotations standing a face on its edge.
 const ANCESTOR_MIN_COS: f64 = 0.3;
 
+/// Whether a face repeats a (welded) vertex: such faces are inert, kept as they are
+/// and listed at no vertex.
+#[inline]
+fn repeats_vertex(t: &[u32; 3]) -> bool {
+    t[0] == t[1] || t[1] == t[2] || t[0] == t[2]
+}
+
 /// How often (in collapses) the progress callback is called.
 const PROGRESS_EVERY: usize = 4096;
 

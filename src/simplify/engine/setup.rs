@@ -11,7 +11,7 @@
 //! Steps 1–3 produce [`Parts`], the state a simplifier is made of; the partitioned
 //! run ([`super::blocks`]) cuts the parts of a big mesh into blocks and sews them back.
 
-use super::{Simplifier, BOUNDARY, FROZEN, LOCKED, NIL, REFUSED, REMOVED};
+use super::{repeats_vertex, Simplifier, BOUNDARY, FROZEN, LOCKED, NIL, REFUSED, REMOVED};
 use crate::geom::{cross, dot, dvec, sub, unit};
 use crate::mesh::{first_fatal, Mesh, Topology};
 use crate::simplify::attributes::{AttrSpace, WedgeQuadrics};
@@ -132,7 +132,7 @@ impl<'m> Simplifier<'m> {
         let inert: Vec<bool> = faces
             .par_iter()
             .with_min_len(CHUNK)
-            .map(|t| t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+            .map(repeats_vertex)
             .collect();
         let pos: Vec<[f64; 3]> = (0..n)
             .into_par_iter()
@@ -366,12 +366,7 @@ impl<'m> Simplifier<'m> {
 
     /// The state back out of a simplifier (the inverse of [`Self::from_parts`]).
     pub(super) fn into_parts(self) -> Parts {
-        let inert = self
-            .conn
-            .faces
-            .iter()
-            .map(|t| t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
-            .collect();
+        let inert = self.conn.faces.iter().map(repeats_vertex).collect();
         Parts {
             weld: self.weld,
             faces: self.conn.faces,

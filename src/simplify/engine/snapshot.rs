@@ -2,7 +2,7 @@
 //! origins (surviving input vertices in input order), and the consistency check the
 //! tests run after every step.
 
-use super::{Simplifier, REMOVED};
+use super::{repeats_vertex, Simplifier, REMOVED};
 use crate::mesh::Mesh;
 use crate::simplify::Simplified;
 
@@ -164,7 +164,7 @@ impl<'m> Simplifier<'m> {
             }
             live += 1;
             let t = self.conn.faces[f];
-            let inert = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
+            let inert = repeats_vertex(&t);
             for &v in &t {
                 if self.flags[v as usize] & REMOVED != 0 {
                     return Err(format!("face {f} uses removed vertex {v}"));

@@ -1,7 +1,7 @@
 //! Simplification benchmark against meshoptimizer, same meshes, targets and run.
 //!
 //! `cargo bench --bench simplify -- [--reps N] [--meshes a,b,...] [--frozen]
-//! [--scaling [--threads 1,2]]`
+//! [--scaling [--threads 1,2] [--steps 0,1,2]]`
 //!
 //! For each mesh of /work/shared/meshes (skipped when absent) and each target (10 %,
 //! 1 % and 1500 faces) it runs, interleaved and repeated (median time):
@@ -17,7 +17,8 @@
 //! `--scaling`, the bunny and the kitten subdivided 1-to-4 twice with the new midpoints
 //! lifted off their faces ([`densify::mesh::shapes::subdivide_lifted`], seeded), to
 //! 10 % and 1 %: densify on 1 and 2 threads (and `--threads a,b,..`), in one piece,
-//! and `simplify_with_update`, with the forward Metro mean error of each.
+//! and `simplify_with_update`, with the forward Metro mean error of each
+//! (`--meshes bunny` and `--steps 2` pick the rows).
 
 use densify::mesh::{frozen_faces, io, Topology};
 use densify::metro::{MetroOptions, Reference};
@@ -169,7 +170,13 @@ fn main() {
             .and_then(|i| args.get(i + 1))
             .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
             .unwrap_or_else(|| vec![1, 2]);
-        scaling(reps, &threads);
+        let steps: Vec<usize> = args
+            .iter()
+            .position(|a| a == "--steps")
+            .and_then(|i| args.get(i + 1))
+            .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
+            .unwrap_or_else(|| vec![0, 1, 2]);
+        scaling(reps, &threads, &steps, only.as_deref());
         return;
     }
     let dir = Path::new("/work/shared/meshes");
@@ -274,7 +281,9 @@ fn main() {
     }
 }
 
-fn scaling(reps: usize, threads: &[usize]) {
+/// The thread-scaling table: `steps` are the subdivision levels (0: the mesh as it
+/// is, 1: ×4, 2: ×16), `only` the mesh names to run (all when `None`).
+fn scaling(reps: usize, threads: &[usize], steps: &[usize], only: Option<&[String]>) {
     let metro_opts = MetroOptions {
         samples: Some(300_000),
         ..MetroOptions::default()
@@ -285,15 +294,21 @@ fn scaling(reps: usize, threads: &[usize]) {
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for (name, file) in [("bunny", "stanford-bunny.obj"), ("kitten", "kitten.obj")] {
+        if only.is_some_and(|o| !o.iter().any(|x| x == name)) {
+            continue;
+        }
         let path = Path::new("/work/shared/meshes").join(file);
         let Ok(raw) = io::read(&path) else {
             eprintln!("skip {file}: not readable");
             continue;
         };
         let mut m = position_mesh(&raw);
-        for step in 0..=2 {
+        for step in 0..=steps.iter().copied().max().unwrap_or(0) {
             if step > 0 {
-                m = densify::mesh::shapes::subdivide_lifted(&m, 0.02, 17 + step);
+                m = densify::mesh::shapes::subdivide_lifted(&m, 0.02, 17 + step as u64);
+            }
+            if !steps.contains(&step) {
+                continue;
             }
             let nf = m.faces.len();
             let reference = Reference::new(&m).unwrap();

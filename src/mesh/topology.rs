@@ -7,9 +7,10 @@
 //! 2. undirected edges: every vertex gathers, from its faces, the half-edges whose
 //!    smaller endpoint it is (in parallel over ranges of vertices); within that
 //!    handful, equal larger endpoints are merged; edge → faces in CSR form;
-//! 3. classification: boundary edges (one face), non-manifold edges (three or more),
-//!    inconsistently oriented edges (two faces traversing it the same way), and
-//!    non-manifold vertices (incident faces forming more than one fan around it);
+//! 3. classification, while the edges are merged: boundary edges (one face),
+//!    non-manifold edges (three or more), inconsistently oriented edges (two faces
+//!    traversing it the same way); then non-manifold vertices (incident faces forming
+//!    more than one fan around it);
 //! 4. boundary loops by walking boundary half-edges, face-connected components by
 //!    union–find over vertices, and the Euler characteristic V − E + F of the
 //!    referenced vertices.
@@ -17,19 +18,34 @@
 use super::Mesh;
 use crate::{Error, Result};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 /// Vertices per parallel task in the per-vertex passes (results are collected in
 /// vertex order, so they do not depend on the thread count).
 const VERTEX_CHUNK: usize = 4096;
 
 /// The edges of one range of vertices (as smaller endpoints): the first edge of each
-/// vertex, the edges, and their faces with each edge's end in `ef_faces`, all local.
+/// vertex, the edges, their kinds ([`edge_kind`]), and their faces with each edge's
+/// end in `ef_faces`, all local.
 #[derive(Default)]
 struct EdgeChunk {
     first: Vec<u32>,
     edges: Vec<[u32; 2]>,
+    kinds: Vec<u8>,
     ef_faces: Vec<u32>,
     ef_ends: Vec<u32>,
+}
+
+/// Which tables [`Topology::from_welded`] builds.
+#[derive(Clone, Copy, PartialEq)]
+enum Tables {
+    /// Everything.
+    Full,
+    /// Without boundary loops and components.
+    Adjacency,
+    /// As `Adjacency`, but `edges` lists only the irregular edges (boundary,
+    /// inconsistent, non-manifold) and `face_edges` is empty.
+    Irregular,
 }
 
 /// Adjacency tables of a mesh. Vertex indices are weld ids in `0..vertex_count`.
@@ -66,17 +82,26 @@ pub struct Topology {
 impl Topology {
     /// Builds the tables. Fails only on a face index outside the vertex range.
     pub fn build(mesh: &Mesh) -> Result<Topology> {
-        Self::build_with(mesh, true)
+        Self::build_with(mesh, Tables::Full)
     }
 
     /// [`Topology::build`] without step 4's boundary loops and components
     /// (`boundary_loops` and `face_component` stay empty, `component_count` 0, so
     /// [`Topology::genus`] is `None`): what simplification needs, for less work.
     pub fn build_adjacency(mesh: &Mesh) -> Result<Topology> {
-        Self::build_with(mesh, false)
+        Self::build_with(mesh, Tables::Adjacency)
     }
 
-    fn build_with(mesh: &Mesh, full: bool) -> Result<Topology> {
+    /// [`Topology::build_adjacency`] keeping only the irregular edges: `edges` (with
+    /// their faces) lists just the boundary, inconsistent and non-manifold edges, which
+    /// `boundary_edges`, `inconsistent_edges` and `non_manifold_edges` index, and
+    /// `face_edges` is empty. What simplifying a mesh without seams needs: every
+    /// regular edge is found again from the vertex → face lists.
+    pub fn build_irregular(mesh: &Mesh) -> Result<Topology> {
+        Self::build_with(mesh, Tables::Irregular)
+    }
+
+    fn build_with(mesh: &Mesh, tables: Tables) -> Result<Topology> {
         let n = mesh.positions.len();
         if !mesh.weld.is_empty() && mesh.weld.len() != n {
             return Err(Error::input(format!(
@@ -98,28 +123,12 @@ impl Topology {
             return Err(Error::input(format!("weld id {w} out of range")));
         }
         let faces = mesh.welded_faces();
-        Ok(Self::from_welded(n, faces, full))
+        Ok(Self::from_welded(n, faces, tables))
     }
 
-    fn from_welded(n: usize, faces: Vec<[u32; 3]>, full: bool) -> Topology {
+    fn from_welded(n: usize, faces: Vec<[u32; 3]>, tables: Tables) -> Topology {
         // 1. vertex -> faces.
-        let mut vf_offsets = vec![0u32; n + 1];
-        for f in &faces {
-            for &v in f {
-                vf_offsets[v as usize + 1] += 1;
-            }
-        }
-        for i in 0..n {
-            vf_offsets[i + 1] += vf_offsets[i];
-        }
-        let mut fill = vf_offsets.clone();
-        let mut vf_faces = vec![0u32; faces.len() * 3];
-        for (fi, f) in faces.iter().enumerate() {
-            for &v in f {
-                vf_faces[fill[v as usize] as usize] = fi as u32;
-                fill[v as usize] += 1;
-            }
-        }
+        let (vf_offsets, vf_faces) = vertex_faces(&faces, n, &[]);
         let referenced_vertices = (0..n)
             .filter(|&v| vf_offsets[v + 1] > vf_offsets[v])
             .count();
@@ -156,7 +165,6 @@ impl Topology {
                     let mut i = 0;
                     while i < half.len() {
                         let hi = half[i].0;
-                        out.edges.push([lo as u32, hi]);
                         let start = out.ef_faces.len();
                         while i < half.len() && half[i].0 == hi {
                             let fi = half[i].1;
@@ -167,6 +175,14 @@ impl Topology {
                             }
                             i += 1;
                         }
+                        let edge = [lo as u32, hi];
+                        let kind = edge_kind(&faces, edge, &out.ef_faces[start..]);
+                        if tables == Tables::Irregular && kind == REGULAR {
+                            out.ef_faces.truncate(start);
+                            continue;
+                        }
+                        out.edges.push(edge);
+                        out.kinds.push(kind);
                         out.ef_ends.push(out.ef_faces.len() as u32);
                     }
                 }
@@ -176,6 +192,7 @@ impl Topology {
         let total_edges: usize = chunks.iter().map(|c| c.edges.len()).sum();
         let total_refs: usize = chunks.iter().map(|c| c.ef_faces.len()).sum();
         let mut edges = Vec::with_capacity(total_edges);
+        let mut kinds = Vec::with_capacity(total_edges);
         let mut ef_offsets = Vec::with_capacity(total_edges + 1);
         ef_offsets.push(0u32);
         let mut ef_faces = Vec::with_capacity(total_refs);
@@ -186,26 +203,41 @@ impl Topology {
             edge_start.extend(c.first.iter().map(|&x| x + e0));
             ef_offsets.extend(c.ef_ends.iter().map(|&x| x + r0));
             edges.extend_from_slice(&c.edges);
+            kinds.extend_from_slice(&c.kinds);
             ef_faces.extend_from_slice(&c.ef_faces);
         }
         edge_start.push(edges.len() as u32);
+        let list = |k: u8| -> Vec<u32> {
+            (0..kinds.len() as u32)
+                .into_par_iter()
+                .with_min_len(VERTEX_CHUNK)
+                .filter(|&e| kinds[e as usize] == k)
+                .collect()
+        };
+        let (boundary_edges, inconsistent_edges, non_manifold_edges) =
+            (list(BOUNDARY), list(INCONSISTENT), list(NON_MANIFOLD));
+        drop(kinds);
         // Each face's sides, looked up among the edges of their smaller endpoint.
-        let face_edges: Vec<[u32; 3]> = faces
-            .par_iter()
-            .with_min_len(VERTEX_CHUNK)
-            .map(|f| {
-                std::array::from_fn(|k| {
-                    let (a, b) = (f[k], f[(k + 1) % 3]);
-                    if a == b {
-                        return u32::MAX;
-                    }
-                    let (lo, hi) = (a.min(b) as usize, a.max(b));
-                    let (s, e) = (edge_start[lo] as usize, edge_start[lo + 1] as usize);
-                    let at = edges[s..e].partition_point(|x: &[u32; 2]| x[1] < hi);
-                    (s + at) as u32
+        let face_edges: Vec<[u32; 3]> = if tables == Tables::Irregular {
+            Vec::new()
+        } else {
+            faces
+                .par_iter()
+                .with_min_len(VERTEX_CHUNK)
+                .map(|f| {
+                    std::array::from_fn(|k| {
+                        let (a, b) = (f[k], f[(k + 1) % 3]);
+                        if a == b {
+                            return u32::MAX;
+                        }
+                        let (lo, hi) = (a.min(b) as usize, a.max(b));
+                        let (s, e) = (edge_start[lo] as usize, edge_start[lo + 1] as usize);
+                        let at = edges[s..e].partition_point(|x: &[u32; 2]| x[1] < hi);
+                        (s + at) as u32
+                    })
                 })
-            })
-            .collect();
+                .collect()
+        };
 
         let mut t = Topology {
             faces,
@@ -215,18 +247,17 @@ impl Topology {
             ef_offsets,
             ef_faces,
             face_edges,
-            boundary_edges: Vec::new(),
-            non_manifold_edges: Vec::new(),
-            inconsistent_edges: Vec::new(),
+            boundary_edges,
+            non_manifold_edges,
+            inconsistent_edges,
             non_manifold_vertices: Vec::new(),
             boundary_loops: Vec::new(),
             face_component: Vec::new(),
             component_count: 0,
             referenced_vertices,
         };
-        t.classify_edges();
         t.find_non_manifold_vertices();
-        if full {
+        if tables == Tables::Full {
             t.walk_boundary_loops();
             t.find_components();
         }
@@ -297,44 +328,6 @@ impl Topology {
         }
         let twice = 2 - self.euler_characteristic() - self.boundary_loops.len() as i64;
         (twice >= 0 && twice % 2 == 0).then_some(twice / 2)
-    }
-
-    fn classify_edges(&mut self) {
-        // 0 manifold, 1 boundary, 2 inconsistent, 3 non-manifold; per edge in parallel,
-        // the lists collected in edge order.
-        let t = &*self;
-        let kind: Vec<u8> = (0..t.edges.len() as u32)
-            .into_par_iter()
-            .with_min_len(VERTEX_CHUNK)
-            .map(|e| {
-                let fs = t.edge_faces(e);
-                match fs.len() {
-                    1 => 1,
-                    2 => {
-                        // Inconsistent: both faces run the edge the same way. A face
-                        // that repeats a vertex ([a, b, a]) runs it both ways and fits
-                        // either orientation of its neighbour.
-                        let [a, b] = t.edges[e as usize];
-                        let ways = |f: u32| {
-                            let f = &t.faces[f as usize];
-                            (directed(f, a, b), directed(f, b, a))
-                        };
-                        let w = ways(fs[0]);
-                        2 * u8::from(w.0 != w.1 && ways(fs[1]) == w)
-                    }
-                    _ => 3,
-                }
-            })
-            .collect();
-        let list = |k: u8| -> Vec<u32> {
-            (0..kind.len() as u32)
-                .into_par_iter()
-                .filter(|&e| kind[e as usize] == k)
-                .collect()
-        };
-        self.boundary_edges = list(1);
-        self.inconsistent_edges = list(2);
-        self.non_manifold_edges = list(3);
     }
 
     fn find_non_manifold_vertices(&mut self) {
@@ -562,6 +555,101 @@ fn single_fan(faces: &[[u32; 3]], fs: &[u32], v: u32) -> Option<bool> {
         }
     }
     Some(seen == (1u64 << link.len()) - 1)
+}
+
+/// Fewest faces per chunk of the parallel counting sort in [`vertex_faces`].
+const FACE_CHUNK: usize = 1 << 16;
+
+/// The vertex → face table of `faces` over `n` vertices as compressed rows: `offsets`
+/// (`n + 1` entries) and the faces, ascending in every row; faces with `skip` set
+/// (when `skip` is not empty) are left out. A counting sort over one chunk of faces
+/// per thread: every chunk counts its corners per vertex, each vertex's row gives
+/// the chunks their slots in chunk order, and every chunk writes its own slots. The
+/// table does not depend on the chunks, so not on the threads either.
+pub(crate) fn vertex_faces(faces: &[[u32; 3]], n: usize, skip: &[bool]) -> (Vec<u32>, Vec<u32>) {
+    let listed = |f: usize| skip.is_empty() || !skip[f];
+    let size = faces
+        .len()
+        .div_ceil(rayon::current_num_threads())
+        .max(FACE_CHUNK);
+    let chunks: Vec<(usize, &[[u32; 3]])> = faces
+        .chunks(size)
+        .enumerate()
+        .map(|(c, fs)| (c * size, fs))
+        .collect();
+    // Every chunk's count per vertex, turned below into its first slot per vertex.
+    let mut slot: Vec<Vec<u32>> = chunks
+        .par_iter()
+        .map(|&(f0, fs)| {
+            let mut count = vec![0u32; n];
+            for (i, t) in fs.iter().enumerate() {
+                if listed(f0 + i) {
+                    for &v in t {
+                        count[v as usize] += 1;
+                    }
+                }
+            }
+            count
+        })
+        .collect();
+    let mut offsets = vec![0u32; n + 1];
+    let mut at = 0u32;
+    for v in 0..n {
+        offsets[v] = at;
+        for c in &mut slot {
+            let k = c[v];
+            c[v] = at;
+            at += k;
+        }
+    }
+    offsets[n] = at;
+    let refs: Vec<AtomicU32> = (0..at).into_par_iter().map(|_| AtomicU32::new(0)).collect();
+    chunks
+        .par_iter()
+        .zip(&mut slot)
+        .for_each(|(&(f0, fs), next)| {
+            for (i, t) in fs.iter().enumerate() {
+                if listed(f0 + i) {
+                    for &v in t {
+                        // Every slot is written by exactly one chunk.
+                        refs[next[v as usize] as usize].store((f0 + i) as u32, Ordering::Relaxed);
+                        next[v as usize] += 1;
+                    }
+                }
+            }
+        });
+    let refs = refs.into_iter().map(AtomicU32::into_inner).collect();
+    (offsets, refs)
+}
+
+/// Edge kinds ([`edge_kind`]).
+const REGULAR: u8 = 0;
+const BOUNDARY: u8 = 1;
+const INCONSISTENT: u8 = 2;
+const NON_MANIFOLD: u8 = 3;
+
+/// The kind of edge `[a, b]` with faces `fs`: [`BOUNDARY`] (one face),
+/// [`NON_MANIFOLD`] (three or more), [`INCONSISTENT`] (two faces running it the same
+/// way) or [`REGULAR`].
+fn edge_kind(faces: &[[u32; 3]], [a, b]: [u32; 2], fs: &[u32]) -> u8 {
+    match fs.len() {
+        1 => BOUNDARY,
+        2 => {
+            // A face that repeats a vertex ([a, b, a]) runs the edge both ways and fits
+            // either orientation of its neighbour.
+            let ways = |f: u32| {
+                let f = &faces[f as usize];
+                (directed(f, a, b), directed(f, b, a))
+            };
+            let w = ways(fs[0]);
+            if w.0 != w.1 && ways(fs[1]) == w {
+                INCONSISTENT
+            } else {
+                REGULAR
+            }
+        }
+        _ => NON_MANIFOLD,
+    }
 }
 
 /// Whether face `f` traverses `a -> b` (as opposed to `b -> a`).
@@ -874,6 +962,37 @@ mod tests {
         m.faces[1] = [0, 3, 2];
         let t = Topology::build(&m).unwrap();
         assert_eq!(t.inconsistent_edges.len(), 1);
+    }
+
+    #[test]
+    fn irregular_tables_list_the_same_edges() {
+        // The square with a fin on its diagonal (non-manifold), a flipped face
+        // across 0–3 (inconsistent), a regular neighbour across 1–2, and borders.
+        let mut m = square();
+        m.positions
+            .extend([[0.5, 0.5, 1.0], [-1.0, 0.5, 0.0], [2.0, 0.5, 0.0]]);
+        m.faces.extend([[0, 2, 4], [3, 0, 5], [1, 6, 2]]);
+        let full = Topology::build_adjacency(&m).unwrap();
+        let lean = Topology::build_irregular(&m).unwrap();
+        let named = |t: &Topology, list: &[u32]| -> Vec<([u32; 2], Vec<u32>)> {
+            list.iter()
+                .map(|&e| (t.edges[e as usize], t.edge_faces(e).to_vec()))
+                .collect()
+        };
+        for (a, b) in [
+            (&full.boundary_edges, &lean.boundary_edges),
+            (&full.inconsistent_edges, &lean.inconsistent_edges),
+            (&full.non_manifold_edges, &lean.non_manifold_edges),
+        ] {
+            assert!(!a.is_empty());
+            assert_eq!(named(&full, a), named(&lean, b));
+        }
+        assert_eq!(lean.non_manifold_vertices, full.non_manifold_vertices);
+        let listed = lean.boundary_edges.len()
+            + lean.inconsistent_edges.len()
+            + lean.non_manifold_edges.len();
+        assert_eq!(lean.edges.len(), listed);
+        assert!(full.edges.len() > listed && lean.face_edges.is_empty());
     }
 
     #[test]

@@ -6,6 +6,8 @@
 //! drop their dead faces in place. When garbage exceeds the live part, `refs` is
 //! compacted. No per-collapse allocation: all scratch buffers are reused.
 
+use crate::mesh::topology::vertex_faces;
+
 /// Faces and incidence lists of the mesh being simplified. Vertex ids are weld ids.
 #[derive(Debug, Clone)]
 pub struct Connectivity {
@@ -25,30 +27,9 @@ impl Connectivity {
     /// Builds incidence lists for `faces` over `n` vertex slots; faces whose flag in
     /// `skip` is set are present but listed at no vertex (inert).
     pub fn new(faces: Vec<[u32; 3]>, corners: Vec<[u32; 3]>, n: usize, skip: &[bool]) -> Self {
-        let mut count = vec![0u32; n];
-        for (f, t) in faces.iter().enumerate() {
-            if !skip[f] {
-                for &v in t {
-                    count[v as usize] += 1;
-                }
-            }
-        }
-        let mut span = vec![[0u32; 2]; n];
-        let mut acc = 0u32;
-        for v in 0..n {
-            span[v] = [acc, count[v]];
-            acc += count[v];
-        }
-        let mut refs = vec![0u32; acc as usize];
-        let mut fill: Vec<u32> = span.iter().map(|s| s[0]).collect();
-        for (f, t) in faces.iter().enumerate() {
-            if !skip[f] {
-                for &v in t {
-                    refs[fill[v as usize] as usize] = f as u32;
-                    fill[v as usize] += 1;
-                }
-            }
-        }
+        let (offsets, refs) = vertex_faces(&faces, n, skip);
+        let span: Vec<[u32; 2]> = offsets.windows(2).map(|w| [w[0], w[1] - w[0]]).collect();
+        let acc = offsets[n];
         let alive = vec![true; faces.len()];
         Connectivity {
             faces,

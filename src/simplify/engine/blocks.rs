@@ -11,9 +11,9 @@
 //! Outline:
 //! 1. the live faces are split into `k` blocks (a power of two fixed by the face count
 //!    and [`Partition::block_faces`], and small enough that every block keeps at least
-//!    256 faces of the goal below; never by the thread count) by recursive median
-//!    bisection of a sample of their centroids along the longest axis of each part's
-//!    bounding box;
+//!    256 faces of the goal below; never by the thread count): recursive median
+//!    bisection of a sample of the vertices along the longest axis of each part's
+//!    bounding box cuts space, and every face goes with its first vertex;
 //! 2. a vertex whose faces all lie in one block is that block's; every other vertex is
 //!    on a border and is locked while the blocks run;
 //! 3. each block becomes a [`Simplifier`] of its own (local numbering, the global
@@ -46,7 +46,7 @@ use crate::simplify::connectivity::Connectivity;
 use crate::{Error, Result};
 use rayon::prelude::*;
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 
 /// How a big simplification splits into parallel blocks.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -103,13 +103,12 @@ const BORDER: u32 = u32::MAX - 1;
 /// A vertex with no live face.
 const NONE: u32 = u32::MAX;
 
-/// One block: its mesh in local numbering and the global ids of its vertices (in
-/// order of first use, with which of them are its own) and faces.
+/// One block: its mesh in local numbering and the global ids of its vertices
+/// (ascending, with which of them are its own).
 struct Block {
     mesh: Mesh,
     verts: Vec<u32>,
     interior: Vec<bool>,
-    faces: Vec<u32>,
 }
 
 /// A block's state after its run, to be sewn back.
@@ -207,9 +206,8 @@ impl<'m> Simplifier<'m> {
             return None;
         }
         let t0 = std::time::Instant::now();
-        let (blocks, block_of) = self.split(k, axis_rank);
+        let (blocks, block_of, rank) = self.split(k, axis_rank);
         let owner = self.owners(&block_of);
-        drop(block_of);
         let local: Vec<AtomicU32> = (0..self.pos.len())
             .map(|_| AtomicU32::new(u32::MAX))
             .collect();
@@ -296,11 +294,8 @@ impl<'m> Simplifier<'m> {
             })
             .collect();
         log::debug!("blocks: into parts at {:?}", t0.elapsed());
-        for (b, d) in cut.into_iter().zip(done) {
-            self.collapses += d.collapses;
-            self.max_cost = self.max_cost.max(d.max_cost);
-            self.sew(&b, d);
-        }
+        let local: Vec<u32> = local.into_iter().map(AtomicU32::into_inner).collect();
+        self.sew(&cut, &done, (&owner, &local), (&block_of, &rank));
         self.compact();
         log::debug!(
             "blocks: sewn at {:?}, {} faces left",
@@ -311,52 +306,57 @@ impl<'m> Simplifier<'m> {
     }
 
     /// Step 1: the live faces in `k` blocks, each ascending. The cuts are the
-    /// medians of a regular sample of the face centroids (about [`SAMPLE_PER_BLOCK`]
-    /// per block); every face then goes down the cut tree, in parallel.
-    /// Also returns the block of every face slot (`u32::MAX`: dead).
-    fn split(&self, k: usize, axis_rank: usize) -> (Vec<Vec<u32>>, Vec<u32>) {
-        let centroid = |f: u32| -> [f64; 3] {
-            let t = self.conn.faces[f as usize];
-            std::array::from_fn(|d| {
-                (self.pos[t[0] as usize][d]
-                    + self.pos[t[1] as usize][d]
-                    + self.pos[t[2] as usize][d])
-                    / 3.0
-            })
-        };
-        let nf = self.conn.faces.len();
-        let step = (self.live / (k * SAMPLE_PER_BLOCK)).max(1);
-        let mut sample: Vec<(u32, [f64; 3])> = (0..nf as u32)
-            .filter(|&f| self.conn.alive[f as usize])
+    /// medians of a regular sample of the vertices (about [`SAMPLE_PER_BLOCK`] per
+    /// block); every vertex then goes down the cut tree, in parallel, and every face
+    /// goes to the block of its first vertex (one lookup in a small table, where
+    /// centroids would read three positions scattered over the mesh).
+    /// Also returns the block of every face slot (`u32::MAX`: dead) and its rank in
+    /// that block's list.
+    fn split(&self, k: usize, axis_rank: usize) -> (Vec<Vec<u32>>, Vec<u32>, Vec<u32>) {
+        let n = self.pos.len();
+        let step = (n / (k * SAMPLE_PER_BLOCK)).max(1);
+        let mut sample: Vec<(u32, [f64; 3])> = (0..n as u32)
             .step_by(step)
-            .map(|f| (f, centroid(f)))
+            .filter(|&v| self.flags[v as usize] & REMOVED == 0)
+            .map(|v| (v, self.pos[v as usize]))
             .collect();
         let mut cuts = vec![Cut::default(); k - 1];
         bisect(&mut sample, k, axis_rank, 0, &mut cuts);
-        let block_of: Vec<u32> = (0..nf as u32)
+        let vertex_block: Vec<u32> = (0..n as u32)
             .into_par_iter()
             .with_min_len(4096)
-            .map(|f| {
-                if !self.conn.alive[f as usize] {
-                    return u32::MAX;
-                }
-                let c = centroid(f);
+            .map(|v| {
+                let p = self.pos[v as usize];
                 let mut node = 0;
                 while node < k - 1 {
                     let cut = &cuts[node];
-                    let left = (c[cut.axis], f) < (cut.value, cut.id);
+                    let left = (p[cut.axis], v) < (cut.value, cut.id);
                     node = 2 * node + if left { 1 } else { 2 };
                 }
                 (node - (k - 1)) as u32
             })
             .collect();
+        let nf = self.conn.faces.len();
+        let block_of: Vec<u32> = (0..nf)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|f| {
+                if self.conn.alive[f] {
+                    vertex_block[self.conn.faces[f][0] as usize]
+                } else {
+                    u32::MAX
+                }
+            })
+            .collect();
         let mut out = vec![Vec::new(); k];
+        let mut rank = vec![u32::MAX; nf];
         for (f, &b) in block_of.iter().enumerate() {
             if b != u32::MAX {
+                rank[f] = out[b as usize].len() as u32;
                 out[b as usize].push(f as u32);
             }
         }
-        (out, block_of)
+        (out, block_of, rank)
     }
 
     /// Step 2: the block owning each vertex (from its listed faces and `block_of`,
@@ -467,7 +467,6 @@ impl<'m> Simplifier<'m> {
             mesh,
             verts,
             interior,
-            faces,
         };
         (block, parts)
     }
@@ -484,42 +483,71 @@ impl<'m> Simplifier<'m> {
             .count()
     }
 
-    /// Step 4 for one block: its interior vertices (with their attributes) and its
-    /// faces, written back.
-    fn sew(&mut self, b: &Block, d: Done) {
-        let p = d.parts;
-        if let (Some(wq), Some(from)) = (&mut self.attr, &p.attr) {
-            wq.write_back(&b.verts, &b.interior, from);
+    /// Step 4: every block's interior vertices (with their attributes) and its faces,
+    /// written back. Blocks own disjoint vertices and faces, so each global slot is
+    /// gathered, in parallel, from its owner: `vertices` gives the block (or
+    /// [`BORDER`], [`NONE`]) and local id of every vertex, `faces` those of every face
+    /// slot (`u32::MAX`: in no block).
+    fn sew(
+        &mut self,
+        cut: &[Block],
+        done: &[Done],
+        (owner, local): (&[u32], &[u32]),
+        (block_of, rank): (&[u32], &[u32]),
+    ) {
+        for d in done {
+            self.collapses += d.collapses;
+            self.max_cost = self.max_cost.max(d.max_cost);
         }
-        if let (Some(n), Some(from)) = (&mut self.normals, &d.normals) {
-            for (l, &v) in b.verts.iter().enumerate() {
-                if b.interior[l] {
-                    n[v as usize] = from[l];
+        for (b, d) in cut.iter().zip(done) {
+            if let (Some(wq), Some(from)) = (&mut self.attr, &d.parts.attr) {
+                wq.write_back(&b.verts, &b.interior, from);
+            }
+            if let (Some(n), Some(from)) = (&mut self.normals, &d.normals) {
+                for (l, &v) in b.verts.iter().enumerate() {
+                    if b.interior[l] {
+                        n[v as usize] = from[l];
+                    }
+                }
+            }
+            if let (Some(uv), Some(from)) = (&mut self.uvs, &d.uvs) {
+                for (l, &v) in b.verts.iter().enumerate() {
+                    if b.interior[l] {
+                        uv[v as usize] = from[l];
+                    }
                 }
             }
         }
-        if let (Some(uv), Some(from)) = (&mut self.uvs, &d.uvs) {
-            for (l, &v) in b.verts.iter().enumerate() {
-                if b.interior[l] {
-                    uv[v as usize] = from[l];
-                }
-            }
+        // The owner's part and local id of an interior vertex.
+        let src = |v: usize| -> Option<(&Parts, usize)> {
+            let o = owner[v];
+            (o < BORDER).then(|| (&done[o as usize].parts, local[v] as usize))
+        };
+        fn fill<T: Copy + Send + Sync>(values: &mut [T], from: impl Fn(usize) -> Option<T> + Sync) {
+            values
+                .par_iter_mut()
+                .with_min_len(4096)
+                .enumerate()
+                .for_each(|(i, x)| {
+                    if let Some(y) = from(i) {
+                        *x = y;
+                    }
+                });
         }
-        for (l, &v) in b.verts.iter().enumerate() {
-            if !b.interior[l] {
-                continue;
-            }
-            let v = v as usize;
-            self.pos[v] = p.pos[l];
-            self.moved[v] = p.moved[l];
-            self.quad[v] = p.quad[l];
-            self.flags[v] = p.flags[l];
-        }
-        for (l, &f) in b.faces.iter().enumerate() {
-            let f = f as usize;
-            self.conn.alive[f] = p.alive[l];
-            self.conn.faces[f] = p.faces[l].map(|x| b.verts[x as usize]);
-        }
+        fill(&mut self.pos, |v| src(v).map(|(p, l)| p.pos[l]));
+        fill(&mut self.moved, |v| src(v).map(|(p, l)| p.moved[l]));
+        fill(&mut self.quad, |v| src(v).map(|(p, l)| p.quad[l]));
+        fill(&mut self.flags, |v| src(v).map(|(p, l)| p.flags[l]));
+        let face_src = |f: usize| -> Option<(usize, usize)> {
+            let b = block_of[f];
+            (b != u32::MAX).then_some((b as usize, rank[f] as usize))
+        };
+        fill(&mut self.conn.alive, |f| {
+            face_src(f).map(|(b, l)| done[b].parts.alive[l])
+        });
+        fill(&mut self.conn.faces, |f| {
+            face_src(f).map(|(b, l)| done[b].parts.faces[l].map(|x| cut[b].verts[x as usize]))
+        });
     }
 
     /// The sewn state, renumbered to its live faces and their vertices (ascending, so
@@ -529,16 +557,23 @@ impl<'m> Simplifier<'m> {
     fn compact(&mut self) {
         let nf = self.conn.faces.len();
         let face_input: Vec<u32> = (0..nf as u32)
+            .into_par_iter()
+            .with_min_len(4096)
             .filter(|&f| self.conn.alive[f as usize])
             .collect();
-        let mut used = vec![false; self.pos.len()];
-        for &f in &face_input {
+        let used: Vec<AtomicBool> = (0..self.pos.len())
+            .into_par_iter()
+            .map(|_| AtomicBool::new(false))
+            .collect();
+        face_input.par_iter().with_min_len(4096).for_each(|&f| {
             for v in self.conn.faces[f as usize] {
-                used[v as usize] = true;
+                used[v as usize].store(true, Ordering::Relaxed);
             }
-        }
+        });
         let vertex_input: Vec<u32> = (0..used.len() as u32)
-            .filter(|&v| used[v as usize])
+            .into_par_iter()
+            .with_min_len(4096)
+            .filter(|&v| used[v as usize].load(Ordering::Relaxed))
             .collect();
         let mut vertex_compact = vec![u32::MAX; used.len()];
         for (l, &v) in vertex_input.iter().enumerate() {
@@ -599,14 +634,17 @@ impl<'m> Simplifier<'m> {
 }
 
 /// `values[i]` for every `i` of `ids`, in that order.
-fn gather<T: Copy>(values: &[T], ids: &[u32]) -> Vec<T> {
-    ids.iter().map(|&i| values[i as usize]).collect()
+fn gather<T: Copy + Send + Sync>(values: &[T], ids: &[u32]) -> Vec<T> {
+    ids.par_iter()
+        .with_min_len(4096)
+        .map(|&i| values[i as usize])
+        .collect()
 }
 
 /// Fewest faces of the goal per block (see [`Simplifier::run_blocks`]).
 const MIN_GOAL: f64 = 256.0;
 
-/// Sampled centroids per block for the cuts.
+/// Sampled vertices per block for the cuts.
 const SAMPLE_PER_BLOCK: usize = 512;
 
 /// A cut of the block tree: items ordering before `(value, id)` along `axis` go left.
@@ -617,10 +655,10 @@ struct Cut {
     id: u32,
 }
 
-/// Recursive median bisection of `items` along the `axis_rank`-th longest axis of
-/// each part's centroid box (0: the longest), into `k` (a power of two) parts; the cut of tree node `node` (root 0,
-/// children `2i + 1` and `2i + 2`) goes into `cuts`. Ties order by face id, so the cut
-/// is a function of the input alone.
+/// Recursive median bisection of `items` (id and position) along the `axis_rank`-th
+/// longest axis of each part's box (0: the longest), into `k` (a power of two) parts;
+/// the cut of tree node `node` (root 0, children `2i + 1` and `2i + 2`) goes into
+/// `cuts`. Ties order by id, so the cut is a function of the input alone.
 fn bisect(
     items: &mut [(u32, [f64; 3])],
     k: usize,

@@ -117,10 +117,14 @@ impl<'m> Simplifier<'m> {
         if let Some(f) = first_fatal(mesh) {
             return Err(Error::input(format!("cannot simplify this mesh: {f}")));
         }
+        // Seams are found among all the edges; without them only the irregular
+        // edges (borders, non-manifold, inconsistent) are needed.
+        let seams = !mesh.weld.is_empty() || mesh.face_groups.is_some();
         let mut owned = None;
         let topo: &Topology = match given {
             Some(t) => t,
-            None => owned.insert(Topology::build_adjacency(mesh)?),
+            None if seams => owned.insert(Topology::build_adjacency(mesh)?),
+            None => owned.insert(Topology::build_irregular(mesh)?),
         };
         let n = mesh.positions.len();
         let weld = mesh.weld_ids();
@@ -155,22 +159,23 @@ impl<'m> Simplifier<'m> {
                 }
             }
         }
-        // Face planes (unit normal and half the area; zero normal: degenerate or inert),
-        // then every vertex's sum over its faces in face order (the order a serial
-        // pass over the faces would add them in), both in parallel.
-        let (fnormal, half_area): (Vec<[f64; 3]>, Vec<f64>) = (0..nf)
+        // Face planes (unit normal, offset and half the area; zero normal: degenerate
+        // or inert), then every vertex's sum over its faces in face order (the order a
+        // serial pass over the faces would add them in), both in parallel. One record
+        // per face keeps the per-vertex pass to one read per face.
+        let planes: Vec<([f64; 3], f64, f64)> = (0..nf)
             .into_par_iter()
             .with_min_len(CHUNK)
             .map(|f| {
                 if inert[f] {
-                    return ([0.0; 3], 0.0);
+                    return ([0.0; 3], 0.0, 0.0);
                 }
                 let [a, b, c] = faces[f].map(|v| pos[v as usize]);
                 let nrm = cross(sub(b, a), sub(c, a));
                 let area2 = dot(nrm, nrm).sqrt();
-                unit(nrm).map_or(([0.0; 3], 0.0), |nu| (nu, 0.5 * area2))
+                unit(nrm).map_or(([0.0; 3], 0.0, 0.0), |nu| (nu, -dot(nu, a), 0.5 * area2))
             })
-            .unzip();
+            .collect();
         let (mut quad, mut flags): (Vec<Quadric>, Vec<u8>) = (0..n as u32)
             .into_par_iter()
             .with_min_len(CHUNK)
@@ -181,15 +186,18 @@ impl<'m> Simplifier<'m> {
                     let f = f as usize;
                     if inert[f] {
                         flag |= LOCKED;
-                    } else if fnormal[f] != [0.0; 3] {
-                        let (nu, a) = (fnormal[f], pos[faces[f][0] as usize]);
-                        q.add_assign(&Quadric::from_plane(nu, -dot(nu, a), half_area[f]));
+                    } else {
+                        let (nu, d, w) = planes[f];
+                        if nu != [0.0; 3] {
+                            q.add_assign(&Quadric::from_plane(nu, d, w));
+                        }
                     }
                 }
                 (q, flag)
             })
             .unzip();
-        drop(half_area);
+        let fnormal: Vec<[f64; 3]> = planes.par_iter().with_min_len(CHUNK).map(|p| p.0).collect();
+        drop(planes);
         // Constraint planes through an edge, perpendicular to face f.
         let constrain = |quad: &mut Vec<Quadric>, a: u32, b: u32, f: usize, weight: f64| {
             let (pa, pb) = (pos[a as usize], pos[b as usize]);
@@ -211,7 +219,6 @@ impl<'m> Simplifier<'m> {
             flags[b as usize] |= BOUNDARY;
             constrain(&mut quad, a, b, f, opts.boundary_weight);
         }
-        let seams = !mesh.weld.is_empty() || mesh.face_groups.is_some();
         if seams {
             let corner = |f: usize, v: u32| -> u32 {
                 let k = faces[f].iter().position(|&x| x == v).unwrap_or(0);

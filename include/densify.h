@@ -497,7 +497,7 @@ typedef struct densify_lod_options {
     uint32_t preserve;
     /**
      * With `DENSIFY_PRESERVE_WEIGHT`: extra weight at an interest point (the
-     * quadrics there are scaled by 1 + this), in [0, 1e6]. Default: 6.
+     * quadrics there are scaled by 1 + this), in [0, 1e6]. Default: 8.
      */
     double weight_strength;
     /**
@@ -510,6 +510,12 @@ typedef struct densify_lod_options {
      * A `densify_weight_source` value. Default: `DENSIFY_WEIGHT_SOURCE_FIELD`.
      */
     uint32_t weight_source;
+    /**
+     * With `DENSIFY_WEIGHT_SOURCE_FIELD`: the power the detector's field is raised to
+     * before weighting, in (0, 16] (1: as it is; higher keeps its peaks and fades its
+     * plateaus). Default: 3.
+     */
+    double weight_sharpen;
 } densify_lod_options;
 
 /**

@@ -32,7 +32,7 @@ fn a_weighted_region_keeps_more_vertices_than_the_same_region_unweighted() {
     let mesh = common::sphere(4); // 5120 faces
     let pole = [0.0f32, 0.0, 1.0];
     let field = importance::field(&mesh, &[pole], 0.15).unwrap();
-    let weighted = run(&mesh, &importance::weights(&field, 30.0), 400);
+    let weighted = run(&mesh, &importance::weights(&field, 30.0, 1.0), 400);
     let plain = run(&mesh, &[], 400);
     for out in [&weighted, &plain] {
         check_result(&mesh, &[], out).unwrap();
@@ -96,6 +96,7 @@ fn weight_mode_freezes_nothing_meets_the_budget_and_keeps_manifoldness() {
         radius: 0.1,
         strength: 20.0,
         source: WeightSource::Points,
+        sharpen: 1.0,
     };
     let opts = LodOptions {
         detection: Some(det),
@@ -225,8 +226,9 @@ fn the_default_is_the_learned_field_weighting_the_quadrics() {
         o.preserve,
         Preserve::Weight(WeightOptions {
             radius: 0.05,
-            strength: 6.0,
+            strength: 8.0,
             source: WeightSource::Field,
+            sharpen: 3.0,
         })
     );
     let s = densify::lod::settings::LodSettings::default()

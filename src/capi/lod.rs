@@ -59,7 +59,7 @@ pub struct densify_lod_options {
     /// Default: `DENSIFY_PRESERVE_WEIGHT`.
     pub preserve: u32,
     /// With `DENSIFY_PRESERVE_WEIGHT`: extra weight at an interest point (the
-    /// quadrics there are scaled by 1 + this), in [0, 1e6]. Default: 6.
+    /// quadrics there are scaled by 1 + this), in [0, 1e6]. Default: 8.
     pub weight_strength: f64,
     /// With `DENSIFY_PRESERVE_WEIGHT`: radius of the weight bump around each point,
     /// as a fraction of the bounding-box diagonal (used where the detector gives no
@@ -67,6 +67,10 @@ pub struct densify_lod_options {
     pub weight_radius: f64,
     /// A `densify_weight_source` value. Default: `DENSIFY_WEIGHT_SOURCE_FIELD`.
     pub weight_source: u32,
+    /// With `DENSIFY_WEIGHT_SOURCE_FIELD`: the power the detector's field is raised to
+    /// before weighting, in (0, 16] (1: as it is; higher keeps its peaks and fades its
+    /// plateaus). Default: 3.
+    pub weight_sharpen: f64,
 }
 
 /// How `densify_lod_build` keeps the surface around the interest points
@@ -120,6 +124,7 @@ unsafe impl Versioned for densify_lod_options {
             weight_strength: w.strength,
             weight_radius: w.radius,
             weight_source: densify_weight_source::DENSIFY_WEIGHT_SOURCE_FIELD as u32,
+            weight_sharpen: w.sharpen,
         }
     }
 }
@@ -159,6 +164,7 @@ fn lod_preserve(o: &densify_lod_options) -> super::status::FfiResult<Preserve> {
                 radius: o.weight_radius,
                 strength: o.weight_strength,
                 source,
+                sharpen: o.weight_sharpen,
             };
             w.check().map_err(|e| Failure::arg(e.to_string()))?;
             Ok(Preserve::Weight(w))

@@ -359,10 +359,10 @@ pub fn build(
         Preserve::Weight(w) => {
             w.check()?;
             if w.source == WeightSource::Field && !detection.field.is_empty() {
-                importance::weights(&detection.field, w.strength)
+                importance::weights(&detection.field, w.strength, w.sharpen)
             } else {
                 let field = importance::field(mesh, &detection.points, w.radius)?;
-                importance::weights(&field, w.strength)
+                importance::weights(&field, w.strength, 1.0)
             }
         }
         Preserve::None | Preserve::Freeze => Vec::new(),

@@ -16,6 +16,11 @@
 //!    quadric by it: removing detail near a point costs `strength + 1` times more, so
 //!    the budget flows towards the points instead of being fenced off as a frozen
 //!    region is, and the region still coarsens when the budget is small.
+//!
+//! A detector's own field (the learned detector's per-vertex score in [0, 1]) is used
+//! as `f^sharpen` instead: a score is broad (a quarter to a half of the surface scores
+//! above zero), and a power above 1 keeps its peaks at full weight while the broad
+//! low-score plateaus, which took budget from everything else, fade.
 
 use crate::detect::grid::PointGrid;
 use crate::{Error, Mesh, Result};
@@ -33,6 +38,15 @@ pub struct WeightOptions {
     /// Where the field comes from.
     #[serde(default)]
     pub source: WeightSource,
+    /// With [`WeightSource::Field`]: the power the detector's field is raised to
+    /// before weighting (1: as it is; higher keeps the peaks and fades the plateaus).
+    #[serde(default = "unsharpened")]
+    pub sharpen: f64,
+}
+
+/// The sharpening of settings written before it existed.
+fn unsharpened() -> f64 {
+    1.0
 }
 
 /// What the importance field is made of.
@@ -47,14 +61,15 @@ pub enum WeightSource {
 }
 
 impl Default for WeightOptions {
-    /// The LOD builder's default: the detector's own field (bumps of radius 0.05
-    /// around the points for detectors without one) at strength 6, the best
+    /// The LOD builder's default: the detector's own field cubed (bumps of radius
+    /// 0.05 around the points for detectors without one) at strength 8, the best
     /// trade-off measured on the interest-point benchmark (BENCHMARKS.md).
     fn default() -> Self {
         WeightOptions {
             radius: 0.05,
-            strength: 6.0,
+            strength: 8.0,
             source: WeightSource::Field,
+            sharpen: 3.0,
         }
     }
 }
@@ -72,6 +87,12 @@ impl WeightOptions {
             return Err(Error::input(format!(
                 "weight strength must lie in [0, 1e6], got {}",
                 self.strength
+            )));
+        }
+        if !(self.sharpen > 0.0 && self.sharpen <= 16.0) {
+            return Err(Error::input(format!(
+                "weight sharpening must lie in (0, 16], got {}",
+                self.sharpen
             )));
         }
         Ok(())
@@ -126,11 +147,12 @@ pub fn field(mesh: &Mesh, points: &[[f32; 3]], radius: f64) -> Result<Vec<f32>> 
         .collect())
 }
 
-/// Simplifier weights `1 + strength · f` from a field.
-pub fn weights(field: &[f32], strength: f64) -> Vec<f32> {
+/// Simplifier weights `1 + strength · f^sharpen` from a field (`sharpen` 1: the
+/// field as it is).
+pub fn weights(field: &[f32], strength: f64, sharpen: f64) -> Vec<f32> {
     field
         .iter()
-        .map(|&f| (1.0 + strength * f64::from(f)) as f32)
+        .map(|&f| (1.0 + strength * f64::from(f).powf(sharpen)) as f32)
         .collect()
 }
 
@@ -158,8 +180,8 @@ mod tests {
         }
         assert_eq!(f[0], 1.0);
         assert_eq!(f[3], 0.0);
-        assert_eq!(weights(&f, 4.0)[0], 5.0);
-        assert_eq!(weights(&f, 4.0)[5], 1.0);
+        assert_eq!(weights(&f, 4.0, 1.0)[0], 5.0);
+        assert_eq!(weights(&f, 4.0, 1.0)[5], 1.0);
     }
 
     #[test]
@@ -187,26 +209,47 @@ mod tests {
         assert!(field(&mesh, &[[0.0; 3]], 0.0).is_err());
         assert!(field(&mesh, &[[f32::NAN, 0.0, 0.0]], 0.1).is_err());
         assert_eq!(field(&mesh, &[], 0.1).unwrap(), vec![0.0; 3]);
-        assert!(WeightOptions {
-            radius: 0.05,
-            strength: -1.0,
-            source: WeightSource::Points
-        }
-        .check()
-        .is_err());
-        assert!(WeightOptions {
-            radius: f64::NAN,
-            strength: 1.0,
-            source: WeightSource::Points
-        }
-        .check()
-        .is_err());
-        assert!(WeightOptions {
+        let ok = WeightOptions {
             radius: 0.05,
             strength: 10.0,
-            source: WeightSource::Field
+            source: WeightSource::Field,
+            sharpen: 2.0,
+        };
+        assert!(ok.check().is_ok());
+        for bad in [
+            WeightOptions {
+                strength: -1.0,
+                ..ok
+            },
+            WeightOptions {
+                radius: f64::NAN,
+                ..ok
+            },
+            WeightOptions { sharpen: 0.0, ..ok },
+            WeightOptions {
+                sharpen: f64::NAN,
+                ..ok
+            },
+            WeightOptions {
+                sharpen: 17.0,
+                ..ok
+            },
+        ] {
+            assert!(bad.check().is_err(), "{bad:?}");
         }
-        .check()
-        .is_ok());
+    }
+
+    #[test]
+    fn sharpening_keeps_the_peaks_and_fades_the_plateaus() {
+        let field = [0.0f32, 0.5, 1.0];
+        assert_eq!(weights(&field, 8.0, 1.0), vec![1.0, 5.0, 9.0]);
+        assert_eq!(weights(&field, 8.0, 3.0), vec![1.0, 2.0, 9.0]);
+    }
+
+    #[test]
+    fn settings_written_before_sharpening_read_as_unsharpened() {
+        let w: WeightOptions =
+            serde_json::from_str(r#"{"radius":0.05,"strength":6.0,"source":"field"}"#).unwrap();
+        assert_eq!(w.sharpen, 1.0);
     }
 }

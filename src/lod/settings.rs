@@ -83,8 +83,13 @@ pub struct LodSettings {
     pub weight_radius: f64,
     /// With `--preserve weight`: extra weight at a point (the weight is 1 + S there,
     /// 1 beyond the radius).
-    #[arg(long, default_value_t = 6.0, value_name = "S")]
+    #[arg(long, default_value_t = 8.0, value_name = "S")]
     pub weight_strength: f64,
+    /// With `--weight-source field`: the power the detector's score is raised to
+    /// before weighting (1: as it is; higher keeps its peaks and fades its broad
+    /// plateaus).
+    #[arg(long, default_value_t = 3.0, value_name = "P")]
+    pub weight_sharpen: f64,
     /// With `--preserve weight`: `field` (the detector's per-vertex score; bumps
     /// around the points for detectors without one) or `points` (bumps around the
     /// interest points).
@@ -109,7 +114,8 @@ impl Default for LodSettings {
             preview: false,
             preserve: "weight".into(),
             weight_radius: 0.05,
-            weight_strength: 6.0,
+            weight_strength: 8.0,
+            weight_sharpen: 3.0,
             weight_source: "field".into(),
         }
     }
@@ -192,6 +198,7 @@ impl LodSettings {
                     radius: self.weight_radius,
                     strength: self.weight_strength,
                     source,
+                    sharpen: self.weight_sharpen,
                 };
                 w.check()?;
                 Ok(Preserve::Weight(w))

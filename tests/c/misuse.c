@@ -727,7 +727,8 @@ static void test_lod(const char *tmpdir) {
     CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_INVALID_ARGUMENT, "level_count");
     o = densify_lod_options_default();
     CHECK(o.detector == DENSIFY_DETECTOR_LEARNED && o.preserve == DENSIFY_PRESERVE_WEIGHT);
-    CHECK(o.weight_strength == 6.0 && o.weight_radius == 0.05 && o.weight_source == DENSIFY_WEIGHT_SOURCE_FIELD);
+    CHECK(o.weight_strength == 8.0 && o.weight_radius == 0.05 && o.weight_source == DENSIFY_WEIGHT_SOURCE_FIELD);
+    CHECK(o.weight_sharpen == 3.0);
     o.detector = 9;
     CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_INVALID_ARGUMENT, "`detector` 9");
     o = densify_lod_options_default();
@@ -742,6 +743,9 @@ static void test_lod(const char *tmpdir) {
     o = densify_lod_options_default();
     o.weight_radius = NAN;
     CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_INVALID_ARGUMENT, "radius");
+    o = densify_lod_options_default();
+    o.weight_sharpen = 0.0;
+    CHECK_FAIL(densify_lod_build(m, &o, &set), DENSIFY_ERROR_INVALID_ARGUMENT, "sharpening");
     o = densify_lod_options_default();
     o.nodes = 30;
     o.progress = cancel_always;

@@ -675,9 +675,10 @@ def build_lods(
     progress: Optional[Progress] = None,
     detector: str = "learned",
     preserve: str = "weight",
-    weight_strength: float = 6.0,
+    weight_strength: float = 8.0,
     weight_radius: float = 0.05,
     weight_source: str = "field",
+    weight_sharpen: float = 3.0,
 ) -> List[LodLevel]:
     """Builds the LOD set (finest first): interest points once (``detector``, see
     :func:`detect`; default the learned detector, ``"ng"`` the paper's neural gas with
@@ -685,7 +686,8 @@ def build_lods(
     ``preserve`` says how the surface around the points is kept: ``"weight"``
     (importance-weighted quadrics, ``weight_strength`` in [0, 1e6] extra weight,
     ``weight_source`` ``"field"`` or ``"points"``, ``weight_radius`` > 0 the bump
-    radius as a fraction of the diagonal), ``"freeze"`` (the paper's method: nested
+    radius as a fraction of the diagonal, ``weight_sharpen`` in (0, 16] the power
+    the detector's field is raised to), ``"freeze"`` (the paper's method: nested
     frozen n-rings, ``rings`` >= 1 for every level or None for the paper's rule by
     face count) or ``"none"`` (plain quadric simplification).
     ``face_counts`` (decreasing, each >= 2) or ``levels`` (>= 1) predicted counts.
@@ -711,6 +713,7 @@ def build_lods(
     o.weight_strength = _float(weight_strength, "weight_strength", 0.0, 1e6)
     o.weight_radius = _float(weight_radius, "weight_radius", 0.0, lo_open=True)
     o.weight_source = _lib.WEIGHT_SOURCES[weight_source]
+    o.weight_sharpen = _float(weight_sharpen, "weight_sharpen", 0.0, 16.0, lo_open=True)
     o.level_count = _int(levels, "levels", 1)
     if rings is not None:
         o.rings = _int(rings, "rings", 1, _lib.U32_MAX)

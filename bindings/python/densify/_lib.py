@@ -257,6 +257,7 @@ class LodOptions(ctypes.Structure):
         ("weight_strength", ctypes.c_double),
         ("weight_radius", ctypes.c_double),
         ("weight_source", ctypes.c_uint32),
+        ("weight_sharpen", ctypes.c_double),
     ]
 
 

@@ -163,6 +163,8 @@ def test_lod_default_mode_weights_instead_of_freezing():
         densify.build_lods(m, face_counts=[2000], weight_strength=-1.0)
     with pytest.raises(ValueError, match="weight_source"):
         densify.build_lods(m, face_counts=[2000], weight_source="saliency")
+    with pytest.raises(ValueError, match="weight_sharpen"):
+        densify.build_lods(m, face_counts=[2000], weight_sharpen=0.0)
 
 
 def test_lod_glb_carries_the_obj_materials(tmp_path):

@@ -11,9 +11,9 @@
 //! Outline:
 //! 1. the live faces are split into `k` blocks (a power of two fixed by the face count
 //!    and [`Partition::block_faces`], and small enough that every block keeps at least
-//!    256 faces of the goal below; never by the thread count): recursive median
-//!    bisection of a sample of the vertices along the longest axis of each part's
-//!    bounding box cuts space, and every face goes with its first vertex;
+//!    256 faces of the goal below; never by the thread count) by recursive median
+//!    bisection of a sample of their centroids along the longest axis of each part's
+//!    bounding box;
 //! 2. a vertex whose faces all lie in one block is that block's; every other vertex is
 //!    on a border and is locked while the blocks run;
 //! 3. each block becomes a [`Simplifier`] of its own (local numbering, the global
@@ -306,46 +306,44 @@ impl<'m> Simplifier<'m> {
     }
 
     /// Step 1: the live faces in `k` blocks, each ascending. The cuts are the
-    /// medians of a regular sample of the vertices (about [`SAMPLE_PER_BLOCK`] per
-    /// block); every vertex then goes down the cut tree, in parallel, and every face
-    /// goes to the block of its first vertex (one lookup in a small table, where
-    /// centroids would read three positions scattered over the mesh).
+    /// medians of a regular sample of the face centroids (about [`SAMPLE_PER_BLOCK`]
+    /// per block); every face then goes down the cut tree, in parallel.
     /// Also returns the block of every face slot (`u32::MAX`: dead) and its rank in
     /// that block's list.
     fn split(&self, k: usize, axis_rank: usize) -> (Vec<Vec<u32>>, Vec<u32>, Vec<u32>) {
-        let n = self.pos.len();
-        let step = (n / (k * SAMPLE_PER_BLOCK)).max(1);
-        let mut sample: Vec<(u32, [f64; 3])> = (0..n as u32)
+        let centroid = |f: u32| -> [f64; 3] {
+            let t = self.conn.faces[f as usize];
+            std::array::from_fn(|d| {
+                (self.pos[t[0] as usize][d]
+                    + self.pos[t[1] as usize][d]
+                    + self.pos[t[2] as usize][d])
+                    / 3.0
+            })
+        };
+        let nf = self.conn.faces.len();
+        let step = (self.live / (k * SAMPLE_PER_BLOCK)).max(1);
+        let mut sample: Vec<(u32, [f64; 3])> = (0..nf as u32)
+            .filter(|&f| self.conn.alive[f as usize])
             .step_by(step)
-            .filter(|&v| self.flags[v as usize] & REMOVED == 0)
-            .map(|v| (v, self.pos[v as usize]))
+            .map(|f| (f, centroid(f)))
             .collect();
         let mut cuts = vec![Cut::default(); k - 1];
         bisect(&mut sample, k, axis_rank, 0, &mut cuts);
-        let vertex_block: Vec<u32> = (0..n as u32)
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|v| {
-                let p = self.pos[v as usize];
-                let mut node = 0;
-                while node < k - 1 {
-                    let cut = &cuts[node];
-                    let left = (p[cut.axis], v) < (cut.value, cut.id);
-                    node = 2 * node + if left { 1 } else { 2 };
-                }
-                (node - (k - 1)) as u32
-            })
-            .collect();
-        let nf = self.conn.faces.len();
-        let block_of: Vec<u32> = (0..nf)
+        let block_of: Vec<u32> = (0..nf as u32)
             .into_par_iter()
             .with_min_len(4096)
             .map(|f| {
-                if self.conn.alive[f] {
-                    vertex_block[self.conn.faces[f][0] as usize]
-                } else {
-                    u32::MAX
+                if !self.conn.alive[f as usize] {
+                    return u32::MAX;
                 }
+                let c = centroid(f);
+                let mut node = 0;
+                while node < k - 1 {
+                    let cut = &cuts[node];
+                    let left = (c[cut.axis], f) < (cut.value, cut.id);
+                    node = 2 * node + if left { 1 } else { 2 };
+                }
+                (node - (k - 1)) as u32
             })
             .collect();
         let mut out = vec![Vec::new(); k];
@@ -644,7 +642,7 @@ fn gather<T: Copy + Send + Sync>(values: &[T], ids: &[u32]) -> Vec<T> {
 /// Fewest faces of the goal per block (see [`Simplifier::run_blocks`]).
 const MIN_GOAL: f64 = 256.0;
 
-/// Sampled vertices per block for the cuts.
+/// Sampled centroids per block for the cuts.
 const SAMPLE_PER_BLOCK: usize = 512;
 
 /// A cut of the block tree: items ordering before `(value, id)` along `axis` go left.
@@ -655,10 +653,11 @@ struct Cut {
     id: u32,
 }
 
-/// Recursive median bisection of `items` (id and position) along the `axis_rank`-th
-/// longest axis of each part's box (0: the longest), into `k` (a power of two) parts;
-/// the cut of tree node `node` (root 0, children `2i + 1` and `2i + 2`) goes into
-/// `cuts`. Ties order by id, so the cut is a function of the input alone.
+/// Recursive median bisection of `items` (face id and centroid) along the
+/// `axis_rank`-th longest axis of each part's centroid box (0: the longest), into `k`
+/// (a power of two) parts; the cut of tree node `node` (root 0, children `2i + 1` and
+/// `2i + 2`) goes into `cuts`. Ties order by face id, so the cut is a function of the
+/// input alone.
 fn bisect(
     items: &mut [(u32, [f64; 3])],
     k: usize,

@@ -483,9 +483,9 @@ impl<'m> Simplifier<'m> {
 
     /// Step 4: every block's interior vertices (with their attributes) and its faces,
     /// written back. Blocks own disjoint vertices and faces, so each global slot is
-    /// gathered, in parallel, from its owner: `vertices` gives the block (or
-    /// [`BORDER`], [`NONE`]) and local id of every vertex, `faces` those of every face
-    /// slot (`u32::MAX`: in no block).
+    /// gathered, in parallel, from its owner: `(owner, local)` give the block (or
+    /// [`BORDER`], [`NONE`]) and local id of every vertex, `(block_of, rank)` those of
+    /// every face slot (`u32::MAX`: in no block).
     fn sew(
         &mut self,
         cut: &[Block],

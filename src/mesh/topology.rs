@@ -96,8 +96,9 @@ impl Topology {
     /// their faces) lists just the boundary, inconsistent and non-manifold edges, which
     /// `boundary_edges`, `inconsistent_edges` and `non_manifold_edges` index, and
     /// `face_edges` is empty. What simplifying a mesh without seams needs: every
-    /// regular edge is found again from the vertex → face lists.
-    pub fn build_irregular(mesh: &Mesh) -> Result<Topology> {
+    /// regular edge is found again from the vertex → face lists. Crate-internal:
+    /// [`Topology::euler_characteristic`] would count only the irregular edges.
+    pub(crate) fn build_irregular(mesh: &Mesh) -> Result<Topology> {
         Self::build_with(mesh, Tables::Irregular)
     }
 

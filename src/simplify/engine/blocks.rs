@@ -501,26 +501,13 @@ impl<'m> Simplifier<'m> {
             if let (Some(wq), Some(from)) = (&mut self.attr, &d.parts.attr) {
                 wq.write_back(&b.verts, &b.interior, from);
             }
-            if let (Some(n), Some(from)) = (&mut self.normals, &d.normals) {
-                for (l, &v) in b.verts.iter().enumerate() {
-                    if b.interior[l] {
-                        n[v as usize] = from[l];
-                    }
-                }
-            }
-            if let (Some(uv), Some(from)) = (&mut self.uvs, &d.uvs) {
-                for (l, &v) in b.verts.iter().enumerate() {
-                    if b.interior[l] {
-                        uv[v as usize] = from[l];
-                    }
-                }
-            }
         }
-        // The owner's part and local id of an interior vertex.
-        let src = |v: usize| -> Option<(&Parts, usize)> {
+        // The owning block's result and local id of an interior vertex.
+        let owned = |v: usize| -> Option<(&Done, usize)> {
             let o = owner[v];
-            (o < BORDER).then(|| (&done[o as usize].parts, local[v] as usize))
+            (o < BORDER).then(|| (&done[o as usize], local[v] as usize))
         };
+        let src = |v: usize| owned(v).map(|(d, l)| (&d.parts, l));
         fn fill<T: Copy + Send + Sync>(values: &mut [T], from: impl Fn(usize) -> Option<T> + Sync) {
             values
                 .par_iter_mut()
@@ -536,6 +523,14 @@ impl<'m> Simplifier<'m> {
         fill(&mut self.moved, |v| src(v).map(|(p, l)| p.moved[l]));
         fill(&mut self.quad, |v| src(v).map(|(p, l)| p.quad[l]));
         fill(&mut self.flags, |v| src(v).map(|(p, l)| p.flags[l]));
+        if let Some(n) = &mut self.normals {
+            fill(n, |v| {
+                owned(v).and_then(|(d, l)| Some(d.normals.as_ref()?[l]))
+            });
+        }
+        if let Some(uv) = &mut self.uvs {
+            fill(uv, |v| owned(v).and_then(|(d, l)| Some(d.uvs.as_ref()?[l])));
+        }
         let face_src = |f: usize| -> Option<(usize, usize)> {
             let b = block_of[f];
             (b != u32::MAX).then_some((b as usize, rank[f] as usize))

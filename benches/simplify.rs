@@ -150,6 +150,13 @@ struct Row {
     frozen_ok: Option<bool>,
 }
 
+/// The comma-separated list after `flag` (items that do not parse are skipped).
+fn list_arg<T: std::str::FromStr>(args: &[String], flag: &str) -> Option<Vec<T>> {
+    let i = args.iter().position(|a| a == flag)?;
+    let list = args.get(i + 1)?;
+    Some(list.split(',').filter_map(|x| x.parse().ok()).collect())
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let reps: usize = args
@@ -157,25 +164,11 @@ fn main() {
         .position(|a| a == "--reps")
         .and_then(|i| args.get(i + 1)?.parse().ok())
         .unwrap_or(3);
-    let only: Option<Vec<String>> = args
-        .iter()
-        .position(|a| a == "--meshes")
-        .and_then(|i| args.get(i + 1))
-        .map(|s| s.split(',').map(str::to_string).collect());
+    let only: Option<Vec<String>> = list_arg(&args, "--meshes");
     let frozen_mode = args.iter().any(|a| a == "--frozen");
     if args.iter().any(|a| a == "--scaling") {
-        let threads: Vec<usize> = args
-            .iter()
-            .position(|a| a == "--threads")
-            .and_then(|i| args.get(i + 1))
-            .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
-            .unwrap_or_else(|| vec![1, 2]);
-        let steps: Vec<usize> = args
-            .iter()
-            .position(|a| a == "--steps")
-            .and_then(|i| args.get(i + 1))
-            .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
-            .unwrap_or_else(|| vec![0, 1, 2]);
+        let threads: Vec<usize> = list_arg(&args, "--threads").unwrap_or_else(|| vec![1, 2]);
+        let steps: Vec<usize> = list_arg(&args, "--steps").unwrap_or_else(|| vec![0, 1, 2]);
         scaling(reps, &threads, &steps, only.as_deref());
         return;
     }

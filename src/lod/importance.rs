@@ -18,9 +18,10 @@
 //!    region is, and the region still coarsens when the budget is small.
 //!
 //! A detector's own field (the learned detector's per-vertex score in [0, 1]) is used
-//! as `f^sharpen` instead: a score is broad (a quarter to a half of the surface scores
-//! above zero), and a power above 1 keeps its peaks at full weight while the broad
-//! low-score plateaus, which took budget from everything else, fade.
+//! as `f^sharpen` instead: a score is broad (its area-weighted mean is 0.09–0.45 on
+//! the benchmark's models, whose marked regions cover about 5 % of the area), and a
+//! power above 1 keeps its peaks at full weight while the broad low-score plateaus,
+//! which took budget from everything else, fade.
 
 use crate::detect::grid::PointGrid;
 use crate::{Error, Mesh, Result};

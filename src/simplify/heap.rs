@@ -10,7 +10,9 @@
 //! decrease. A stale entry's key is therefore a lower bound of its edge's true cost, and
 //! a top entry whose cost is still the edge's cost is the cheapest collapse there is.
 //! The engine re-plans every top entry (it needs the placement anyway) and pushes it
-//! back when its cost changed and it is no longer the cheapest.
+//! back when its cost changed and it is no longer the cheapest. Entries of removed
+//! vertices are skipped when they surface, or dropped all at once by
+//! [`Queue::retain`] when they have piled up.
 //!
 //! Keys are one 128-bit integer `(cost, smaller endpoint, larger endpoint)`: the cost
 //! mapped to an order-preserving `u64`, then the pair; a slot is 16 bytes, four children
@@ -235,6 +237,29 @@ impl Queue {
         Some(entry_of(top))
     }
 
+    /// Drops every entry `keep` refuses and restores the heap in O(n). The entries
+    /// left pop in the same order as before: the order is one of keys alone.
+    pub fn retain(&mut self, mut keep: impl FnMut(&Entry) -> bool) {
+        let mut n = 0;
+        for i in 0..self.len {
+            let k = self.get(i);
+            if keep(&entry_of(k)) {
+                self.set(n, k);
+                n += 1;
+            }
+        }
+        for i in n..self.len {
+            self.set(i, EMPTY);
+        }
+        self.len = n;
+        self.lines.truncate((n + PAD).div_ceil(D).max(1));
+        if n > 1 {
+            for i in (0..=(n - 2) / D).rev() {
+                self.sift_down(i);
+            }
+        }
+    }
+
     /// Number of entries.
     pub fn len(&self) -> usize {
         self.len
@@ -259,6 +284,33 @@ mod tests {
         let mut q = Queue::build(vec![e(2.0, 0, 1), e(1.0, 5, 6), e(1.0, 2, 9), e(0.5, 7, 8)]);
         let order: Vec<(u32, u32)> = std::iter::from_fn(|| q.pop()).map(|e| (e.a, e.b)).collect();
         assert_eq!(order, vec![(7, 8), (2, 9), (5, 6), (0, 1)]);
+    }
+
+    #[test]
+    fn retain_keeps_the_order_of_what_is_left() {
+        let all: Vec<Entry> = (0..1000u32)
+            .map(|i| e(((i * 7919) % 613) as f64, i, i + 1))
+            .collect();
+        let mut q = Queue::build(all.clone());
+        q.retain(|e| e.a % 4 != 1);
+        let mut want: Vec<(u64, u32)> = all
+            .iter()
+            .filter(|e| e.a % 4 != 1)
+            .map(|e| (e.cost.to_bits(), e.a))
+            .collect();
+        want.sort_unstable();
+        assert_eq!(q.len(), want.len());
+        let got: Vec<(u64, u32)> = std::iter::from_fn(|| q.pop())
+            .map(|e| (e.cost.to_bits(), e.a))
+            .collect();
+        assert_eq!(got, want);
+        // Emptied, then used again.
+        q.push(e(1.0, 2, 3));
+        q.retain(|_| false);
+        assert!(q.is_empty() && q.pop().is_none());
+        q.push(e(2.0, 4, 5));
+        q.push(e(1.0, 6, 7));
+        assert_eq!(q.pop().map(|e| e.a), Some(6));
     }
 
     #[test]
@@ -289,7 +341,13 @@ mod tests {
         let mut q = Queue::build(init);
         for step in 0..20000 {
             let r = rnd() % 6;
-            if r < 2 {
+            if step % 997 == 0 {
+                // Drop a third of the entries, as the engine drops those of removed
+                // vertices.
+                let gone = (rnd() % 3) as u32;
+                q.retain(|e| e.a % 3 != gone);
+                model.retain(|x| x.1 % 3 != gone);
+            } else if r < 2 {
                 let c = (rnd() % 50) as f64 * 0.25;
                 let (a, b) = ((rnd() % 40) as u32, 40 + (rnd() % 300) as u32);
                 q.push(e(c, a, b));

@@ -42,6 +42,7 @@ impl<'m> Simplifier<'m> {
             if !self.conn.alive[fi] {
                 continue;
             }
+            self.dead += 1;
             if self.conn.faces[fi].contains(&u) {
                 if np < 2 {
                     pairs[np] = self.corners_of(fi, w, u);

@@ -69,6 +69,9 @@ fn repeats_vertex(t: &[u32; 3]) -> bool {
     t[0] == t[1] || t[1] == t[2] || t[0] == t[2]
 }
 
+/// Smallest queue worth purging of its dead entries (see [`Simplifier::purge_dead`]).
+const PURGE_MIN: usize = 256;
+
 /// How often (in collapses) the progress callback is called.
 const PROGRESS_EVERY: usize = 4096;
 
@@ -136,6 +139,12 @@ pub struct Simplifier<'m> {
     face_compact: Vec<u32>,
     /// The last entry tried: an identical entry right after it is a duplicate.
     last: Option<Entry>,
+    /// Queue entries made dead (an endpoint removed) since the queue was last purged
+    /// of them, counted low: one per edge of each removed vertex.
+    dead: usize,
+    /// Whether dead entries are purged (always, but for the test that shows purging
+    /// changes nothing).
+    purge: bool,
     // Scratch, reused across collapses.
     /// Per-vertex marks (16 bits: half the cache footprint of 32-bit ones;
     /// they are cleared when the stamp wraps, every 32767 stamps).
@@ -309,6 +318,12 @@ impl<'m> Simplifier<'m> {
             match self.try_collapse(plan) {
                 Outcome::Collapsed => {
                     self.collapses += 1;
+                    if self.purge
+                        && self.dead > self.queue.len() / 2
+                        && self.queue.len() > PURGE_MIN
+                    {
+                        self.purge_dead();
+                    }
                     self.max_cost = self.max_cost.max(plan.cost);
                     since += 1;
                     if since >= PROGRESS_EVERY {
@@ -321,6 +336,17 @@ impl<'m> Simplifier<'m> {
             }
         }
         Ok(())
+    }
+
+    /// Drops the queue's entries of removed vertices. The loop would pop and skip them
+    /// one by one (each a walk down the heap); dropping them in one pass, once they
+    /// are about half the queue, leaves the order of the others as it was, so the run
+    /// is the same.
+    fn purge_dead(&mut self) {
+        let flags = &self.flags;
+        self.queue
+            .retain(|e| (flags[e.a as usize] | flags[e.b as usize]) & REMOVED == 0);
+        self.dead = 0;
     }
 
     /// Calls the progress callback; [`Error::Cancelled`] when it says stop.
@@ -436,11 +462,8 @@ impl<'m> Simplifier<'m> {
 mod tests {
     use super::*;
 
-    /// A bumpy open grid with a frozen patch, simplified in small steps with the
-    /// internal invariants checked after every step.
-    #[test]
-    fn state_stays_consistent_step_by_step() {
-        let n = 12;
+    /// A bumpy open grid of `n` × `n` squares.
+    fn bumpy_grid(n: usize) -> Mesh {
         let mut p = Vec::new();
         for j in 0..=n {
             for i in 0..=n {
@@ -456,7 +479,38 @@ mod tests {
                 f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
             }
         }
-        let m = Mesh::from_triangles(p, f);
+        Mesh::from_triangles(p, f)
+    }
+
+    /// Dropping the queue's dead entries leaves every collapse as it was.
+    #[test]
+    fn purging_dead_entries_changes_nothing() {
+        let m = bumpy_grid(40);
+        let mut frozen = vec![false; m.faces.len()];
+        frozen[1000..1100].iter_mut().for_each(|z| *z = true);
+        let opts = SimplifyOptions::default();
+        let mut with = Simplifier::new(&m, &frozen, &opts).unwrap();
+        let mut without = Simplifier::new(&m, &frozen, &opts).unwrap();
+        without.purge = false;
+        for t in [2400, 900, 200, 40] {
+            with.run_to(t, &mut |_| true).unwrap();
+            without.run_to(t, &mut |_| true).unwrap();
+            let (a, b) = (with.snapshot(), without.snapshot());
+            assert_eq!(a.mesh.faces, b.mesh.faces, "at {t}");
+            assert_eq!(a.mesh.positions, b.mesh.positions, "at {t}");
+            assert_eq!(a.collapses, b.collapses);
+            if t == 900 {
+                // The purges did happen: a quarter or more of the entries were dead.
+                assert!(4 * with.queue.len() < 3 * without.queue.len());
+            }
+        }
+    }
+
+    /// A bumpy open grid with a frozen patch, simplified in small steps with the
+    /// internal invariants checked after every step.
+    #[test]
+    fn state_stays_consistent_step_by_step() {
+        let m = bumpy_grid(12);
         let mut frozen = vec![false; m.faces.len()];
         for k in [40, 41, 42, 65, 66, 130] {
             frozen[k] = true;

@@ -359,6 +359,8 @@ impl<'m> Simplifier<'m> {
             face_input: Vec::new(),
             face_compact: Vec::new(),
             last: None,
+            dead: 0,
+            purge: true,
             mark: vec![0; n],
             stamp: 0,
             list: Vec::new(),
@@ -396,6 +398,7 @@ impl<'m> Simplifier<'m> {
     /// the same on any thread count.
     pub(super) fn requeue_all(&mut self) {
         self.last = None;
+        self.dead = 0;
         self.refusals.clear();
         self.refused_at.iter_mut().for_each(|h| *h = NIL);
         self.flags.iter_mut().for_each(|f| *f &= !REFUSED);

@@ -30,6 +30,8 @@ const VERTEX_CHUNK: usize = 4096;
 #[derive(Default)]
 struct EdgeChunk {
     first: Vec<u32>,
+    /// The chunk's vertices whose faces do not form one fan, ascending.
+    split_fans: Vec<u32>,
     edges: Vec<[u32; 2]>,
     kinds: Vec<u8>,
     ef_faces: Vec<u32>,
@@ -111,14 +113,19 @@ impl Topology {
                 n
             )));
         }
-        for (fi, f) in mesh.faces.iter().enumerate() {
-            for &v in f {
-                if v as usize >= n {
-                    return Err(Error::input(format!(
-                        "face {fi} refers to vertex {v}, but the mesh has {n} vertices"
-                    )));
-                }
-            }
+        let bad = mesh
+            .faces
+            .par_iter()
+            .with_min_len(FACE_CHUNK)
+            .position_first(|f| f.iter().any(|&v| v as usize >= n));
+        if let Some(fi) = bad {
+            let v = mesh.faces[fi]
+                .into_iter()
+                .find(|&v| v as usize >= n)
+                .unwrap_or(0);
+            return Err(Error::input(format!(
+                "face {fi} refers to vertex {v}, but the mesh has {n} vertices"
+            )));
         }
         if let Some(&w) = mesh.weld.iter().find(|&&w| w as usize >= n) {
             return Err(Error::input(format!("weld id {w} out of range")));
@@ -144,7 +151,14 @@ impl Topology {
             .map(|c| {
                 let mut out = EdgeChunk::default();
                 let mut half: Vec<(u32, u32, u8)> = Vec::new();
+                let mut scratch = (Vec::new(), Vec::new());
                 for lo in c * VERTEX_CHUNK..n.min((c + 1) * VERTEX_CHUNK) {
+                    // The fan test reads the faces the half-edges below read too: one
+                    // pass over them while they are in cache.
+                    let fs = vf(lo);
+                    if !fs.is_empty() && !one_fan(&faces, fs, lo as u32, &mut scratch) {
+                        out.split_fans.push(lo as u32);
+                    }
                     half.clear();
                     let mut prev = u32::MAX;
                     for &fi in vf(lo) {
@@ -199,7 +213,9 @@ impl Topology {
         let mut ef_faces = Vec::with_capacity(total_refs);
         // First edge of every vertex (as the smaller endpoint).
         let mut edge_start = Vec::with_capacity(n + 1);
+        let mut split_fans = Vec::new();
         for c in chunks {
+            split_fans.extend_from_slice(&c.split_fans);
             let (e0, r0) = (edges.len() as u32, ef_faces.len() as u32);
             edge_start.extend(c.first.iter().map(|&x| x + e0));
             ef_offsets.extend(c.ef_ends.iter().map(|&x| x + r0));
@@ -257,7 +273,7 @@ impl Topology {
             component_count: 0,
             referenced_vertices,
         };
-        t.find_non_manifold_vertices();
+        t.find_non_manifold_vertices(split_fans);
         if tables == Tables::Full {
             t.walk_boundary_loops();
             t.find_components();
@@ -331,55 +347,22 @@ impl Topology {
         (twice >= 0 && twice % 2 == 0).then_some(twice / 2)
     }
 
-    fn find_non_manifold_vertices(&mut self) {
-        let mut on_nm_edge = vec![false; self.vertex_count()];
-        for &e in &self.non_manifold_edges {
-            let [a, b] = self.edges[e as usize];
-            on_nm_edge[a as usize] = true;
-            on_nm_edge[b as usize] = true;
-        }
-        let t = &*self;
-        let found: Vec<u32> = (0..t.vertex_count() as u32)
-            .into_par_iter()
-            .with_min_len(VERTEX_CHUNK)
-            .map_init(
-                || (Vec::<usize>::new(), Vec::<(u32, usize)>::new()),
-                |(parent, others), v| {
-                    let fs = t.vertex_faces(v);
-                    if fs.is_empty() {
-                        return None;
-                    }
-                    if on_nm_edge[v as usize] {
-                        return Some(v);
-                    }
-                    if let Some(one_fan) = single_fan(&t.faces, fs, v) {
-                        return (!one_fan).then_some(v);
-                    }
-                    // Degenerate faces or a very high valence: union faces around v that
-                    // share a second vertex w (the edge v–w).
-                    parent.clear();
-                    parent.extend(0..fs.len());
-                    others.clear();
-                    for (i, &f) in fs.iter().enumerate() {
-                        for &w in &t.faces[f as usize] {
-                            if w != v {
-                                others.push((w, i));
-                            }
-                        }
-                    }
-                    others.sort_unstable();
-                    for pair in others.windows(2) {
-                        if pair[0].0 == pair[1].0 {
-                            union(parent, pair[0].1, pair[1].1);
-                        }
-                    }
-                    let root = find(parent, 0);
-                    (1..fs.len()).any(|i| find(parent, i) != root).then_some(v)
-                },
-            )
-            .flatten_iter()
+    /// The non-manifold vertices: those on a non-manifold edge, and `split_fans`
+    /// (ascending), those whose faces do not form one fan.
+    fn find_non_manifold_vertices(&mut self, split_fans: Vec<u32>) {
+        let mut on_nm_edge: Vec<u32> = self
+            .non_manifold_edges
+            .iter()
+            .flat_map(|&e| self.edges[e as usize])
             .collect();
-        self.non_manifold_vertices = found;
+        if on_nm_edge.is_empty() {
+            self.non_manifold_vertices = split_fans;
+            return;
+        }
+        on_nm_edge.extend_from_slice(&split_fans);
+        on_nm_edge.sort_unstable();
+        on_nm_edge.dedup();
+        self.non_manifold_vertices = on_nm_edge;
     }
 
     fn walk_boundary_loops(&mut self) {
@@ -519,6 +502,40 @@ impl Topology {
             .collect();
         self.component_count = count as usize;
     }
+}
+
+/// Whether the faces `fs` around `v` form one fan (edge-connected through v). The
+/// walk of [`single_fan`], or with degenerate faces or a very high valence a union of
+/// the faces that share a second vertex w (the edge v–w); `scratch` is reused. On a
+/// vertex of a non-manifold edge the answer means nothing (such a vertex is
+/// non-manifold anyway).
+fn one_fan(
+    faces: &[[u32; 3]],
+    fs: &[u32],
+    v: u32,
+    (parent, others): &mut (Vec<usize>, Vec<(u32, usize)>),
+) -> bool {
+    if let Some(one) = single_fan(faces, fs, v) {
+        return one;
+    }
+    parent.clear();
+    parent.extend(0..fs.len());
+    others.clear();
+    for (i, &f) in fs.iter().enumerate() {
+        for &w in &faces[f as usize] {
+            if w != v {
+                others.push((w, i));
+            }
+        }
+    }
+    others.sort_unstable();
+    for pair in others.windows(2) {
+        if pair[0].0 == pair[1].0 {
+            union(parent, pair[0].1, pair[1].1);
+        }
+    }
+    let root = find(parent, 0);
+    (1..fs.len()).all(|i| find(parent, i) == root)
 }
 
 /// Whether the faces `fs` around `v` form one fan (connected through edges at `v`),

@@ -120,15 +120,22 @@ impl<'m> Simplifier<'m> {
         // Seams are found among all the edges; without them only the irregular
         // edges (borders, non-manifold, inconsistent) are needed.
         let seams = !mesh.weld.is_empty() || mesh.face_groups.is_some();
-        let mut owned = None;
-        let topo: &Topology = match given {
-            Some(t) => t,
-            None if seams => owned.insert(Topology::build_adjacency(mesh)?),
-            None => owned.insert(Topology::build_irregular(mesh)?),
+        let mut owned = match given {
+            Some(_) => None,
+            None if seams => Some(Topology::build_adjacency(mesh)?),
+            None => Some(Topology::build_irregular(mesh)?),
         };
+        // Our own topology gives its faces away (nothing below reads them there).
+        let faces = match owned.as_mut() {
+            Some(t) => std::mem::take(&mut t.faces),
+            None => given.map(|t| t.faces.clone()).unwrap_or_default(),
+        };
+        let topo: &Topology = owned
+            .as_ref()
+            .or(given)
+            .expect("a topology is given or built");
         let n = mesh.positions.len();
         let weld = mesh.weld_ids();
-        let faces = topo.faces.clone();
         log::trace!(
             "checks and topology of {nf} faces in {:?}",
             t_topo.elapsed()

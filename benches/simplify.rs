@@ -1,7 +1,7 @@
 //! Simplification benchmark against meshoptimizer, same meshes, targets and run.
 //!
 //! `cargo bench --bench simplify -- [--reps N] [--meshes a,b,...] [--frozen]
-//! [--scaling [--threads 1,2] [--steps 0,1,2]]`
+//! [--share S] [--scaling [--threads 1,2] [--steps 0,1,2]]`
 //!
 //! For each mesh of /work/shared/meshes (skipped when absent) and each target (10 %,
 //! 1 % and 1500 faces) it runs, interleaved and repeated (median time):
@@ -18,7 +18,8 @@
 //! lifted off their faces ([`densify::mesh::shapes::subdivide_lifted`], seeded), to
 //! 10 % and 1 %: densify on 1 and 2 threads (and `--threads a,b,..`), in one piece,
 //! and `simplify_with_update`, with the forward Metro mean error of each
-//! (`--meshes bunny` and `--steps 2` pick the rows).
+//! (`--meshes bunny` and `--steps 2` pick the rows). `--share S` sets densify's
+//! `Partition::share` (how far the blocks go, in multiples of the budget).
 
 use densify::mesh::{frozen_faces, io, Topology};
 use densify::metro::{MetroOptions, Reference};
@@ -166,10 +167,11 @@ fn main() {
         .unwrap_or(3);
     let only: Option<Vec<String>> = list_arg(&args, "--meshes");
     let frozen_mode = args.iter().any(|a| a == "--frozen");
+    let share: Option<f64> = list_arg(&args, "--share").and_then(|v| v.first().copied());
     if args.iter().any(|a| a == "--scaling") {
         let threads: Vec<usize> = list_arg(&args, "--threads").unwrap_or_else(|| vec![1, 2]);
         let steps: Vec<usize> = list_arg(&args, "--steps").unwrap_or_else(|| vec![0, 1, 2]);
-        scaling(reps, &threads, &steps, only.as_deref());
+        scaling(reps, &threads, &steps, only.as_deref(), share);
         return;
     }
     let dir = Path::new("/work/shared/meshes");
@@ -218,7 +220,10 @@ fn main() {
                     }
                 })
                 .collect();
-            let opts = SimplifyOptions::default().faces(target);
+            let mut opts = SimplifyOptions::default().faces(target);
+            if let Some(x) = share {
+                opts.partition.share = x;
+            }
             let one_piece = SimplifyOptions {
                 partition: Partition::OFF,
                 ..opts.clone()
@@ -276,7 +281,13 @@ fn main() {
 
 /// The thread-scaling table: `steps` are the subdivision levels (0: the mesh as it
 /// is, 1: ×4, 2: ×16), `only` the mesh names to run (all when `None`).
-fn scaling(reps: usize, threads: &[usize], steps: &[usize], only: Option<&[String]>) {
+fn scaling(
+    reps: usize,
+    threads: &[usize],
+    steps: &[usize],
+    only: Option<&[String]>,
+    share: Option<f64>,
+) {
     let metro_opts = MetroOptions {
         samples: Some(300_000),
         ..MetroOptions::default()
@@ -309,7 +320,10 @@ fn scaling(reps: usize, threads: &[usize], steps: &[usize], only: Option<&[Strin
                 let mut one = Vec::new();
                 let mut mo = Vec::new();
                 let mut by_threads: Vec<Vec<f64>> = vec![Vec::new(); threads.len()];
-                let opts = SimplifyOptions::default().faces(target);
+                let mut opts = SimplifyOptions::default().faces(target);
+                if let Some(x) = share {
+                    opts.partition.share = x;
+                }
                 let one_piece = SimplifyOptions {
                     partition: Partition::OFF,
                     ..opts.clone()

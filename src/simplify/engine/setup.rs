@@ -120,20 +120,20 @@ impl<'m> Simplifier<'m> {
         // Seams are found among all the edges; without them only the irregular
         // edges (borders, non-manifold, inconsistent) are needed.
         let seams = !mesh.weld.is_empty() || mesh.face_groups.is_some();
-        let mut owned = match given {
-            Some(_) => None,
-            None if seams => Some(Topology::build_adjacency(mesh)?),
-            None => Some(Topology::build_irregular(mesh)?),
+        let mut owned = None;
+        let (topo, faces): (&Topology, Vec<[u32; 3]>) = match given {
+            Some(t) => (t, t.faces.clone()),
+            None => {
+                let mut t = if seams {
+                    Topology::build_adjacency(mesh)?
+                } else {
+                    Topology::build_irregular(mesh)?
+                };
+                // Our own topology gives its faces away (nothing below reads them).
+                let faces = std::mem::take(&mut t.faces);
+                (&*owned.insert(t), faces)
+            }
         };
-        // Our own topology gives its faces away (nothing below reads them there).
-        let faces = match owned.as_mut() {
-            Some(t) => std::mem::take(&mut t.faces),
-            None => given.map(|t| t.faces.clone()).unwrap_or_default(),
-        };
-        let topo: &Topology = owned
-            .as_ref()
-            .or(given)
-            .expect("a topology is given or built");
         let n = mesh.positions.len();
         let weld = mesh.weld_ids();
         log::trace!(

@@ -161,7 +161,7 @@ impl Topology {
                     }
                     half.clear();
                     let mut prev = u32::MAX;
-                    for &fi in vf(lo) {
+                    for &fi in fs {
                         // A face with a repeated vertex is listed once per corner.
                         if fi == prev {
                             continue;

@@ -151,6 +151,12 @@ struct Row {
     frozen_ok: Option<bool>,
 }
 
+/// The value after `flag`, if it parses.
+fn value_arg<T: std::str::FromStr>(args: &[String], flag: &str) -> Option<T> {
+    let i = args.iter().position(|a| a == flag)?;
+    args.get(i + 1)?.parse().ok()
+}
+
 /// The comma-separated list after `flag` (items that do not parse are skipped).
 fn list_arg<T: std::str::FromStr>(args: &[String], flag: &str) -> Option<Vec<T>> {
     let i = args.iter().position(|a| a == flag)?;
@@ -160,14 +166,10 @@ fn list_arg<T: std::str::FromStr>(args: &[String], flag: &str) -> Option<Vec<T>>
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let reps: usize = args
-        .iter()
-        .position(|a| a == "--reps")
-        .and_then(|i| args.get(i + 1)?.parse().ok())
-        .unwrap_or(3);
+    let reps: usize = value_arg(&args, "--reps").unwrap_or(3);
     let only: Option<Vec<String>> = list_arg(&args, "--meshes");
     let frozen_mode = args.iter().any(|a| a == "--frozen");
-    let share: Option<f64> = list_arg(&args, "--share").and_then(|v| v.first().copied());
+    let share: Option<f64> = value_arg(&args, "--share");
     if args.iter().any(|a| a == "--scaling") {
         let threads: Vec<usize> = list_arg(&args, "--threads").unwrap_or_else(|| vec![1, 2]);
         let steps: Vec<usize> = list_arg(&args, "--steps").unwrap_or_else(|| vec![0, 1, 2]);

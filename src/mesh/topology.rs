@@ -293,6 +293,12 @@ impl Topology {
         &self.vf_faces[self.vf_offsets[v] as usize..self.vf_offsets[v + 1] as usize]
     }
 
+    /// The vertex → face lists as built (`offsets`, `faces`: the faces of `v`, ascending,
+    /// are `faces[offsets[v]..offsets[v + 1]]`), for a caller done with the rest.
+    pub(crate) fn into_vertex_faces(self) -> (Vec<u32>, Vec<u32>) {
+        (self.vf_offsets, self.vf_faces)
+    }
+
     /// Faces incident to edge `e`.
     #[inline]
     pub fn edge_faces(&self, e: u32) -> &[u32] {

@@ -28,8 +28,19 @@ impl Connectivity {
     /// `skip` is set are present but listed at no vertex (inert).
     pub fn new(faces: Vec<[u32; 3]>, corners: Vec<[u32; 3]>, n: usize, skip: &[bool]) -> Self {
         let (offsets, refs) = vertex_faces(&faces, n, skip);
+        Self::from_lists(faces, corners, &offsets, refs)
+    }
+
+    /// The same from incidence lists already built for `faces` (the faces of `v` are
+    /// `refs[offsets[v]..offsets[v + 1]]`, as [`vertex_faces`] gives them).
+    pub fn from_lists(
+        faces: Vec<[u32; 3]>,
+        corners: Vec<[u32; 3]>,
+        offsets: &[u32],
+        refs: Vec<u32>,
+    ) -> Self {
         let span: Vec<[u32; 2]> = offsets.windows(2).map(|w| [w[0], w[1] - w[0]]).collect();
-        let acc = offsets[n];
+        let acc = offsets[offsets.len() - 1];
         let alive = vec![true; faces.len()];
         Connectivity {
             faces,

@@ -23,9 +23,10 @@
 //!    nearer) and notes the cost reached at each; phase B collapses, in every block,
 //!    everything cheaper than one cost bound at which those cost curves (a power law
 //!    per block) add up to the goal, as the global greedy order would;
-//! 4. the blocks' vertices and faces are written back in block order (blocks own
-//!    disjoint vertices and faces; border vertices did not change), and the state is
-//!    renumbered to what is left (so what follows works on arrays of that size);
+//! 4. the state is rebuilt from the blocks' results, renumbered to what is left (so
+//!    what follows works on arrays of that size): blocks own disjoint vertices and
+//!    faces, so every value is gathered from its owner (border vertices did not
+//!    change);
 //! 5. a second round does 1–4 again with the cuts along the second-longest axis of
 //!    each part, towards 1.25 × the budget (for the default share): the strips of
 //!    full-resolution faces along the first round's cuts now lie inside blocks;
@@ -45,7 +46,6 @@ use crate::mesh::Mesh;
 use crate::simplify::connectivity::Connectivity;
 use crate::{Error, Result};
 use rayon::prelude::*;
-use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 
 /// How a big simplification splits into parallel blocks.
@@ -103,8 +103,10 @@ const BORDER: u32 = u32::MAX - 1;
 /// A vertex with no live face.
 const NONE: u32 = u32::MAX;
 
-/// One block: its mesh in local numbering and the global ids of its vertices
-/// (ascending, with which of them are its own).
+/// One block: the global ids of its vertices (ascending, with which of them are its
+/// own) and the mesh its simplifier borrows. A block's simplifier reads no more of that
+/// mesh than its normals and UVs (in local numbering) and that it has no seams: the
+/// mesh has no positions or faces of its own (they are in the block's [`Parts`]).
 struct Block {
     mesh: Mesh,
     verts: Vec<u32>,
@@ -208,6 +210,7 @@ impl<'m> Simplifier<'m> {
         let t0 = std::time::Instant::now();
         let (blocks, block_of, rank) = self.split(k, axis_rank);
         let owner = self.owners(&block_of);
+        let (own, _) = block_lists(&owner, k);
         let local: Vec<AtomicU32> = (0..self.pos.len())
             .map(|_| AtomicU32::new(u32::MAX))
             .collect();
@@ -215,8 +218,9 @@ impl<'m> Simplifier<'m> {
         let me = &*self;
         let (cut, parts): (Vec<Block>, Vec<Parts>) = blocks
             .into_par_iter()
+            .zip(&own)
             .enumerate()
-            .map(|(b, faces)| me.cut_block(b as u32, faces, &owner, &local))
+            .map(|(b, (faces, own))| me.cut_block(b as u32, faces, own, &owner, &local))
             .unzip();
         log::debug!("blocks: cut at {:?}", t0.elapsed());
         let mut opts = self.opts.clone();
@@ -296,7 +300,6 @@ impl<'m> Simplifier<'m> {
         log::debug!("blocks: into parts at {:?}", t0.elapsed());
         let local: Vec<u32> = local.into_iter().map(AtomicU32::into_inner).collect();
         self.sew(&cut, &done, (&owner, &local), (&block_of, &rank));
-        self.compact();
         log::debug!(
             "blocks: sewn at {:?}, {} faces left",
             t0.elapsed(),
@@ -322,11 +325,17 @@ impl<'m> Simplifier<'m> {
         };
         let nf = self.conn.faces.len();
         let step = (self.live / (k * SAMPLE_PER_BLOCK)).max(1);
-        let mut sample: Vec<(u32, [f64; 3])> = (0..nf as u32)
+        let alive: Vec<u32> = (0..nf as u32)
+            .into_par_iter()
+            .with_min_len(CHUNK)
             .filter(|&f| self.conn.alive[f as usize])
-            .step_by(step)
-            .map(|f| (f, centroid(f)))
             .collect();
+        let mut sample: Vec<(u32, [f64; 3])> = alive
+            .par_iter()
+            .step_by(step)
+            .map(|&f| (f, centroid(f)))
+            .collect();
+        drop(alive);
         let mut cuts = vec![Cut::default(); k - 1];
         bisect(&mut sample, k, axis_rank, 0, &mut cuts);
         let block_of: Vec<u32> = (0..nf as u32)
@@ -346,14 +355,7 @@ impl<'m> Simplifier<'m> {
                 (node - (k - 1)) as u32
             })
             .collect();
-        let mut out = vec![Vec::new(); k];
-        let mut rank = vec![u32::MAX; nf];
-        for (f, &b) in block_of.iter().enumerate() {
-            if b != u32::MAX {
-                rank[f] = out[b as usize].len() as u32;
-                out[b as usize].push(f as u32);
-            }
-        }
+        let (out, rank) = block_lists(&block_of, k);
         (out, block_of, rank)
     }
 
@@ -381,56 +383,46 @@ impl<'m> Simplifier<'m> {
             .collect()
     }
 
-    /// Step 3, the cut: block `b` with faces `faces` in local numbering, its border
-    /// vertices locked.
+    /// Step 3, the cut: block `b` with faces `faces` and own vertices `own` (both
+    /// ascending) in local numbering, its border vertices locked. The local id of each
+    /// own vertex goes into `local` (no other block writes there).
     fn cut_block(
         &self,
         b: u32,
         faces: Vec<u32>,
+        own: &[u32],
         owner: &[u32],
         local: &[AtomicU32],
     ) -> (Block, Parts) {
-        // Local ids in order of first use: a block's own vertices through `local`
-        // (no other block touches them), border vertices through a small map.
-        let mut verts: Vec<u32> = Vec::new();
-        let mut border: HashMap<u32, u32> = HashMap::new();
-        let mut id = |v: u32| -> u32 {
-            if owner[v as usize] == b {
-                let l = local[v as usize].load(Ordering::Relaxed);
-                if l != u32::MAX {
-                    return l;
-                }
-                let l = verts.len() as u32;
-                local[v as usize].store(l, Ordering::Relaxed);
-                verts.push(v);
-                l
+        // Its border vertices: those of its faces it does not own.
+        let mut border: Vec<u32> = faces
+            .iter()
+            .flat_map(|&f| self.conn.faces[f as usize])
+            .filter(|&v| owner[v as usize] != b)
+            .collect();
+        border.sort_unstable();
+        border.dedup();
+        // All its vertices in ascending global ids (the input's vertex order, which
+        // keeps neighbours close in memory), numbered in that order.
+        let mut verts = Vec::with_capacity(own.len() + border.len());
+        let mut border_local = Vec::with_capacity(border.len());
+        let (mut i, mut j) = (0, 0);
+        while i < own.len() || j < border.len() {
+            if j == border.len() || (i < own.len() && own[i] < border[j]) {
+                local[own[i] as usize].store(verts.len() as u32, Ordering::Relaxed);
+                verts.push(own[i]);
+                i += 1;
             } else {
-                *border.entry(v).or_insert_with(|| {
-                    verts.push(v);
-                    verts.len() as u32 - 1
-                })
-            }
-        };
-        for &f in &faces {
-            for v in self.conn.faces[f as usize] {
-                id(v);
-            }
-        }
-        // Ascending global ids: the input's vertex order, which keeps neighbours
-        // close in memory better than the order of first use.
-        verts.sort_unstable();
-        for (l, &v) in verts.iter().enumerate() {
-            if owner[v as usize] == b {
-                local[v as usize].store(l as u32, Ordering::Relaxed);
-            } else {
-                border.insert(v, l as u32);
+                border_local.push(verts.len() as u32);
+                verts.push(border[j]);
+                j += 1;
             }
         }
         let lookup = |v: u32| -> u32 {
             if owner[v as usize] == b {
                 local[v as usize].load(Ordering::Relaxed)
             } else {
-                border[&v]
+                border_local[border.partition_point(|&x| x < v)]
             }
         };
         let lfaces: Vec<[u32; 3]> = faces
@@ -455,12 +447,14 @@ impl<'m> Simplifier<'m> {
             frozen_face: gather(&self.frozen_face, &faces),
             attr: self.attr.as_ref().map(|wq| wq.subset(&verts)),
             single_wedge: Vec::new(),
-            faces: lfaces.clone(),
+            lists: None,
+            faces: lfaces,
         };
-        let positions = parts.pos.iter().map(|p| p.map(|c| c as f32)).collect();
-        let mut mesh = Mesh::from_triangles(positions, lfaces);
-        mesh.normals = self.normals.as_deref().map(|a| gather(a, &verts));
-        mesh.uvs = self.uvs.as_deref().map(|a| gather(a, &verts));
+        let mesh = Mesh {
+            normals: self.normals.as_deref().map(|a| gather(a, &verts)),
+            uvs: self.uvs.as_deref().map(|a| gather(a, &verts)),
+            ..Mesh::default()
+        };
         let block = Block {
             mesh,
             verts,
@@ -481,11 +475,14 @@ impl<'m> Simplifier<'m> {
             .count()
     }
 
-    /// Step 4: every block's interior vertices (with their attributes) and its faces,
-    /// written back. Blocks own disjoint vertices and faces, so each global slot is
-    /// gathered, in parallel, from its owner: `(owner, local)` give the block (or
-    /// [`BORDER`], [`NONE`]) and local id of every vertex, `(block_of, rank)` those of
-    /// every face slot (`u32::MAX`: in no block).
+    /// Step 4: the blocks' results sewn back, straight into a state renumbered to the
+    /// live faces and their vertices (ascending, so input order is kept): the global
+    /// pass then works on arrays the size of what is left, not of the input. Blocks own
+    /// disjoint vertices and faces, so every value is gathered, in parallel, from its
+    /// owner: `(owner, local)` give the block (or [`BORDER`], [`NONE`]: the state's
+    /// value, unchanged) and local id of every vertex, `(block_of, rank)` those of every
+    /// face slot (`u32::MAX`: in no block, gone already). The snapshot maps back through
+    /// `vertex_input` and `face_input`.
     fn sew(
         &mut self,
         cut: &[Block],
@@ -502,105 +499,73 @@ impl<'m> Simplifier<'m> {
                 wq.write_back(&b.verts, &b.interior, from);
             }
         }
-        // The owning block's result and local id of an interior vertex.
-        let owned = |v: usize| -> Option<(&Done, usize)> {
-            let o = owner[v];
-            (o < BORDER).then(|| (&done[o as usize], local[v] as usize))
-        };
-        let src = |v: usize| owned(v).map(|(d, l)| (&d.parts, l));
-        fn fill<T: Copy + Send + Sync>(values: &mut [T], from: impl Fn(usize) -> Option<T> + Sync) {
-            values
-                .par_iter_mut()
-                .with_min_len(4096)
-                .enumerate()
-                .for_each(|(i, x)| {
-                    if let Some(y) = from(i) {
-                        *x = y;
-                    }
-                });
-        }
-        fill(&mut self.pos, |v| src(v).map(|(p, l)| p.pos[l]));
-        fill(&mut self.moved, |v| src(v).map(|(p, l)| p.moved[l]));
-        fill(&mut self.quad, |v| src(v).map(|(p, l)| p.quad[l]));
-        fill(&mut self.flags, |v| src(v).map(|(p, l)| p.flags[l]));
-        if let Some(n) = &mut self.normals {
-            fill(n, |v| {
-                owned(v).and_then(|(d, l)| Some(d.normals.as_ref()?[l]))
-            });
-        }
-        if let Some(uv) = &mut self.uvs {
-            fill(uv, |v| owned(v).and_then(|(d, l)| Some(d.uvs.as_ref()?[l])));
-        }
-        let face_src = |f: usize| -> Option<(usize, usize)> {
-            let b = block_of[f];
-            (b != u32::MAX).then_some((b as usize, rank[f] as usize))
-        };
-        fill(&mut self.conn.alive, |f| {
-            face_src(f).map(|(b, l)| done[b].parts.alive[l])
-        });
-        fill(&mut self.conn.faces, |f| {
-            face_src(f).map(|(b, l)| done[b].parts.faces[l].map(|x| cut[b].verts[x as usize]))
-        });
-    }
-
-    /// The sewn state, renumbered to its live faces and their vertices (ascending, so
-    /// input order is kept): the global pass then works on arrays the size of what is
-    /// left, not of the input. The snapshot maps back through `vertex_input` and
-    /// `face_input`.
-    fn compact(&mut self) {
-        let nf = self.conn.faces.len();
+        let nf = block_of.len();
+        let slot = |f: u32| (block_of[f as usize] as usize, rank[f as usize] as usize);
         let face_input: Vec<u32> = (0..nf as u32)
             .into_par_iter()
-            .with_min_len(4096)
-            .filter(|&f| self.conn.alive[f as usize])
+            .with_min_len(CHUNK)
+            .filter(|&f| {
+                block_of[f as usize] != u32::MAX && {
+                    let (b, l) = slot(f);
+                    done[b].parts.alive[l]
+                }
+            })
             .collect();
+        // A live face in global vertex ids.
+        let global = |f: u32| -> [u32; 3] {
+            let (b, l) = slot(f);
+            done[b].parts.faces[l].map(|x| cut[b].verts[x as usize])
+        };
         let used: Vec<AtomicBool> = (0..self.pos.len())
             .into_par_iter()
             .map(|_| AtomicBool::new(false))
             .collect();
-        face_input.par_iter().with_min_len(4096).for_each(|&f| {
-            for v in self.conn.faces[f as usize] {
+        face_input.par_iter().with_min_len(CHUNK).for_each(|&f| {
+            for v in global(f) {
                 used[v as usize].store(true, Ordering::Relaxed);
             }
         });
         let vertex_input: Vec<u32> = (0..used.len() as u32)
             .into_par_iter()
-            .with_min_len(4096)
+            .with_min_len(CHUNK)
             .filter(|&v| used[v as usize].load(Ordering::Relaxed))
             .collect();
-        let mut vertex_compact = vec![u32::MAX; used.len()];
-        for (l, &v) in vertex_input.iter().enumerate() {
-            vertex_compact[v as usize] = l as u32;
-        }
-        let mut face_compact = vec![u32::MAX; nf];
-        for (l, &f) in face_input.iter().enumerate() {
-            face_compact[f as usize] = l as u32;
-        }
+        let vertex_compact = inverse(&vertex_input, used.len());
+        let face_compact = inverse(&face_input, nf);
         let faces: Vec<[u32; 3]> = face_input
             .par_iter()
-            .map(|&f| self.conn.faces[f as usize].map(|v| vertex_compact[v as usize]))
+            .with_min_len(CHUNK)
+            .map(|&f| global(f).map(|v| vertex_compact[v as usize]))
             .collect();
         let unlisted: Vec<bool> = faces.iter().map(repeats_vertex).collect();
         let n = vertex_input.len();
         self.conn = Connectivity::new(faces, Vec::new(), n, &unlisted);
         self.frozen_face = gather(&self.frozen_face, &face_input);
         self.normal0 = gather(&self.normal0, &face_input);
-        self.pos = gather(&self.pos, &vertex_input);
-        self.moved = gather(&self.moved, &vertex_input);
-        self.quad = gather(&self.quad, &vertex_input);
-        self.flags = gather(&self.flags, &vertex_input);
+        // The value of every vertex left: its block's for a block's own vertex, the
+        // state's (unchanged) for a border vertex.
+        let from = Owners {
+            ids: &vertex_input,
+            owner,
+            local,
+            done,
+        };
+        self.pos = from.pick(&self.pos, |d| Some(&d.parts.pos));
+        self.moved = from.pick(&self.moved, |d| Some(&d.parts.moved));
+        self.quad = from.pick(&self.quad, |d| Some(&d.parts.quad));
+        self.flags = from.pick(&self.flags, |d| Some(&d.parts.flags));
+        if let Some(x) = &self.normals {
+            self.normals = Some(from.pick(x, |d| d.normals.as_deref()));
+        }
+        if let Some(x) = &self.uvs {
+            self.uvs = Some(from.pick(x, |d| d.uvs.as_deref()));
+        }
         self.weld = (0..n as u32).collect();
         self.refused_at = vec![NIL; n];
         self.mark = vec![0; n];
         self.stamp = 0;
         if let Some(a) = &self.attr {
             self.attr = Some(a.subset(&vertex_input));
-        }
-        if let Some(x) = &self.normals {
-            self.normals = Some(gather(x, &vertex_input));
-        }
-        if let Some(x) = &self.uvs {
-            self.uvs = Some(gather(x, &vertex_input));
         }
         self.live = face_input.len();
         self.frozen_live = self.frozen_face.iter().filter(|&&z| z).count();
@@ -612,11 +577,11 @@ impl<'m> Simplifier<'m> {
         } else {
             self.vertex_input = gather(&self.vertex_input, &vertex_input);
             self.face_input = gather(&self.face_input, &face_input);
-            for slot in &mut self.face_compact {
-                if *slot != u32::MAX {
-                    *slot = face_compact[*slot as usize];
-                }
-            }
+            self.face_compact
+                .par_iter_mut()
+                .with_min_len(CHUNK)
+                .filter(|slot| **slot != u32::MAX)
+                .for_each(|slot| *slot = face_compact[*slot as usize]);
         }
         debug_assert!(self
             .conn
@@ -624,6 +589,113 @@ impl<'m> Simplifier<'m> {
             .iter()
             .all(|t| t.iter().all(|&v| self.flags[v as usize] & REMOVED == 0)));
     }
+}
+
+/// Where the values of the vertices `ids` are after the blocks ran: see
+/// [`Simplifier::sew`].
+struct Owners<'a> {
+    ids: &'a [u32],
+    owner: &'a [u32],
+    local: &'a [u32],
+    done: &'a [Done],
+}
+
+impl Owners<'_> {
+    /// `part(owning block)[local id]` for every vertex of `ids` that is a block's own
+    /// (when `part` has the values), `state[v]` for the others.
+    fn pick<T: Copy + Send + Sync>(
+        &self,
+        state: &[T],
+        part: impl Fn(&Done) -> Option<&[T]> + Sync,
+    ) -> Vec<T> {
+        self.ids
+            .par_iter()
+            .with_min_len(CHUNK)
+            .map(|&v| {
+                let v = v as usize;
+                let o = self.owner[v];
+                if o < BORDER {
+                    if let Some(values) = part(&self.done[o as usize]) {
+                        return values[self.local[v] as usize];
+                    }
+                }
+                state[v]
+            })
+            .collect()
+    }
+}
+
+/// The position of every id below `n` in the ascending list `ids` (`u32::MAX`: not
+/// in it), in parallel: each span of [`CHUNK`] ids finds where it starts in the list.
+fn inverse(ids: &[u32], n: usize) -> Vec<u32> {
+    let mut inv = vec![u32::MAX; n];
+    inv.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
+        let lo = c * CHUNK;
+        let start = ids.partition_point(|&i| (i as usize) < lo);
+        for (l, &i) in ids[start..].iter().enumerate() {
+            match out.get_mut(i as usize - lo) {
+                Some(x) => *x = (start + l) as u32,
+                None => break,
+            }
+        }
+    });
+    inv
+}
+
+/// The list of the items (face slots or vertices) of each of `k` blocks, ascending,
+/// from the block of every item (`k` or more: in none), and the rank of every item in
+/// its block's list, in parallel: spans of [`CHUNK`] items count theirs per block, the
+/// counts give each span its offset in every list, and each span writes its own parts
+/// of the lists.
+fn block_lists(block_of: &[u32], k: usize) -> (Vec<Vec<u32>>, Vec<u32>) {
+    let counts: Vec<Vec<u32>> = block_of
+        .par_chunks(CHUNK)
+        .map(|span| {
+            let mut n = vec![0u32; k];
+            for &b in span.iter().filter(|&&b| (b as usize) < k) {
+                n[b as usize] += 1;
+            }
+            n
+        })
+        .collect();
+    // Where each span starts in every block's list.
+    let mut len = vec![0u32; k];
+    let starts: Vec<Vec<u32>> = counts
+        .iter()
+        .map(|n| {
+            let at = len.clone();
+            len.iter_mut().zip(n).for_each(|(l, &c)| *l += c);
+            at
+        })
+        .collect();
+    let mut lists: Vec<Vec<u32>> = len.iter().map(|&l| vec![0; l as usize]).collect();
+    // Each list cut into the spans' parts, gathered per span.
+    let mut parts: Vec<Vec<&mut [u32]>> = counts.iter().map(|_| Vec::with_capacity(k)).collect();
+    for (b, list) in lists.iter_mut().enumerate() {
+        let mut rest = list.as_mut_slice();
+        for (part, n) in parts.iter_mut().zip(&counts) {
+            let (head, tail) = std::mem::take(&mut rest).split_at_mut(n[b] as usize);
+            part.push(head);
+            rest = tail;
+        }
+    }
+    let mut rank = vec![u32::MAX; block_of.len()];
+    rank.par_chunks_mut(CHUNK)
+        .zip(block_of.par_chunks(CHUNK))
+        .zip(parts.into_par_iter().zip(&starts))
+        .enumerate()
+        .for_each(|(i, ((rank, span), (mut part, start)))| {
+            let mut next = vec![0usize; k];
+            for (j, (r, &b)) in rank.iter_mut().zip(span).enumerate() {
+                if (b as usize) < k {
+                    let b = b as usize;
+                    *r = start[b] + next[b] as u32;
+                    part[b][next[b]] = (i * CHUNK + j) as u32;
+                    next[b] += 1;
+                }
+            }
+        });
+    (lists, rank)
 }
 
 /// `values[i]` for every `i` of `ids`, in that order.
@@ -636,6 +708,9 @@ fn gather<T: Copy + Send + Sync>(values: &[T], ids: &[u32]) -> Vec<T> {
 
 /// Fewest faces of the goal per block (see [`Simplifier::run_blocks`]).
 const MIN_GOAL: f64 = 256.0;
+
+/// Face slots per parallel task in the split.
+const CHUNK: usize = 4096;
 
 /// Sampled centroids per block for the cuts.
 const SAMPLE_PER_BLOCK: usize = 512;
@@ -742,6 +817,44 @@ mod tests {
             }
             assert_eq!(node - 3, id as usize / 4, "point {id}");
         }
+    }
+
+    #[test]
+    fn block_lists_and_inverses_equal_the_serial_ones() {
+        // Three spans and a bit, some items in no block (u32::MAX and k or more).
+        let n = 3 * CHUNK + 123;
+        let k = 5;
+        let block_of: Vec<u32> = (0..n as u64)
+            .map(|i| {
+                let h = (i * 0x9e37_79b9_7f4a_7c15) >> 59;
+                match h {
+                    30 => u32::MAX,
+                    31 => BORDER,
+                    h => (h % k as u64) as u32,
+                }
+            })
+            .collect();
+        let mut want = vec![Vec::new(); k];
+        let mut want_rank = vec![u32::MAX; n];
+        for (i, &b) in block_of.iter().enumerate() {
+            if (b as usize) < k {
+                want_rank[i] = want[b as usize].len() as u32;
+                want[b as usize].push(i as u32);
+            }
+        }
+        let (lists, rank) = block_lists(&block_of, k);
+        assert_eq!(lists, want);
+        assert_eq!(rank, want_rank);
+        assert!(lists.iter().all(|l| !l.is_empty()));
+        for list in &lists {
+            let inv = inverse(list, n + 7);
+            assert_eq!(inv.len(), n + 7);
+            for (l, &i) in list.iter().enumerate() {
+                assert_eq!(inv[i as usize] as usize, l);
+            }
+            assert_eq!(inv.iter().filter(|&&x| x != u32::MAX).count(), list.len());
+        }
+        assert_eq!(inverse(&[], 3), vec![u32::MAX; 3]);
     }
 
     #[test]

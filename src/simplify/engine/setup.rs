@@ -42,6 +42,9 @@ pub(super) struct Parts {
     pub frozen_face: Vec<bool>,
     pub attr: Option<WedgeQuadrics>,
     pub single_wedge: Vec<u32>,
+    /// The vertex → face lists of `faces` (offsets, faces), when already built and
+    /// every face is listed (alive, not inert).
+    pub lists: Option<(Vec<u32>, Vec<u32>)>,
 }
 
 impl<'m> Simplifier<'m> {
@@ -282,8 +285,11 @@ impl<'m> Simplifier<'m> {
             }
         }
         // The topology is not needed from here on; free it (when it is ours) before the
-        // big allocations (peak memory).
-        drop(owned);
+        // big allocations (peak memory), but keep its vertex → face lists when they are
+        // what the simplifier lists (no inert face).
+        let lists = owned
+            .filter(|_| !inert.contains(&true))
+            .map(Topology::into_vertex_faces);
         let alive = vec![true; nf];
         Ok(Parts {
             weld,
@@ -298,6 +304,7 @@ impl<'m> Simplifier<'m> {
             frozen_face,
             attr,
             single_wedge,
+            lists,
         })
     }
 
@@ -316,6 +323,7 @@ impl<'m> Simplifier<'m> {
             frozen_face,
             attr,
             single_wedge,
+            lists,
         } = parts;
         let n = pos.len();
         let nf = faces.len();
@@ -332,7 +340,12 @@ impl<'m> Simplifier<'m> {
             .filter(|&(&z, &a)| z && a)
             .count();
         let unlisted: Vec<bool> = inert.iter().zip(&alive).map(|(&i, &a)| i || !a).collect();
-        let mut conn = Connectivity::new(faces, corners, n, &unlisted);
+        let mut conn = match lists {
+            Some((offsets, refs)) if !unlisted.contains(&true) => {
+                Connectivity::from_lists(faces, corners, &offsets, refs)
+            }
+            _ => Connectivity::new(faces, corners, n, &unlisted),
+        };
         conn.alive = alive;
         let s = Simplifier {
             mesh,
@@ -396,6 +409,7 @@ impl<'m> Simplifier<'m> {
             frozen_face: self.frozen_face,
             attr: self.attr,
             single_wedge: self.single_wedge,
+            lists: None,
         }
     }
 

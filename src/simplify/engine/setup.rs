@@ -169,23 +169,23 @@ impl<'m> Simplifier<'m> {
                 }
             }
         }
-        // Face planes (unit normal, offset and half the area; zero normal: degenerate
-        // or inert), then every vertex's sum over its faces in face order (the order a
-        // serial pass over the faces would add them in), both in parallel. One record
-        // per face keeps the per-vertex pass to one read per face.
-        let planes: Vec<([f64; 3], f64, f64)> = (0..nf)
+        // Face planes (unit normal, then offset and half the area; zero normal:
+        // degenerate or inert), then every vertex's sum over its faces in face order
+        // (the order a serial pass over the faces would add them in), both in
+        // parallel. The normals stay as the input face normals.
+        let (fnormal, offsets): (Vec<[f64; 3]>, Vec<[f64; 2]>) = (0..nf)
             .into_par_iter()
             .with_min_len(CHUNK)
             .map(|f| {
                 if inert[f] {
-                    return ([0.0; 3], 0.0, 0.0);
+                    return ([0.0; 3], [0.0; 2]);
                 }
                 let [a, b, c] = faces[f].map(|v| pos[v as usize]);
                 let nrm = cross(sub(b, a), sub(c, a));
                 let area2 = dot(nrm, nrm).sqrt();
-                unit(nrm).map_or(([0.0; 3], 0.0, 0.0), |nu| (nu, -dot(nu, a), 0.5 * area2))
+                unit(nrm).map_or(([0.0; 3], [0.0; 2]), |nu| (nu, [-dot(nu, a), 0.5 * area2]))
             })
-            .collect();
+            .unzip();
         let (mut quad, mut flags): (Vec<Quadric>, Vec<u8>) = (0..n as u32)
             .into_par_iter()
             .with_min_len(CHUNK)
@@ -197,7 +197,7 @@ impl<'m> Simplifier<'m> {
                     if inert[f] {
                         flag |= LOCKED;
                     } else {
-                        let (nu, d, w) = planes[f];
+                        let (nu, [d, w]) = (fnormal[f], offsets[f]);
                         if nu != [0.0; 3] {
                             q.add_assign(&Quadric::from_plane(nu, d, w));
                         }
@@ -206,8 +206,7 @@ impl<'m> Simplifier<'m> {
                 (q, flag)
             })
             .unzip();
-        let fnormal: Vec<[f64; 3]> = planes.par_iter().with_min_len(CHUNK).map(|p| p.0).collect();
-        drop(planes);
+        drop(offsets);
         // Constraint planes through an edge, perpendicular to face f.
         let constrain = |quad: &mut Vec<Quadric>, a: u32, b: u32, f: usize, weight: f64| {
             let (pa, pb) = (pos[a as usize], pos[b as usize]);

@@ -284,8 +284,8 @@ pub fn candidate_vertices(mesh: &Mesh) -> Result<Vec<u32>> {
     let n = mesh.positions.len();
     if let Some(i) = mesh
         .positions
-        .par_iter()
-        .position_first(|p| !p.iter().all(|c| c.is_finite()))
+        .iter()
+        .position(|p| !p.iter().all(|c| c.is_finite()))
     {
         return Err(Error::input(format!(
             "vertex {i} has a non-finite coordinate"

@@ -826,7 +826,7 @@ mod tests {
         let k = 5;
         let block_of: Vec<u32> = (0..n as u64)
             .map(|i| {
-                let h = (i * 0x9e37_79b9_7f4a_7c15) >> 59;
+                let h = i.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 59;
                 match h {
                     30 => u32::MAX,
                     31 => BORDER,

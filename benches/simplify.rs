@@ -18,7 +18,8 @@
 //! lifted off their faces ([`densify::mesh::shapes::subdivide_lifted`], seeded), to
 //! 10 % and 1 %: densify on 1 and 2 threads (and `--threads a,b,..`), in one piece,
 //! and `simplify_with_update`, with the forward Metro mean error of each
-//! (`--meshes bunny` and `--steps 2` pick the rows). `--share S` sets densify's
+//! (`--meshes bunny` and `--steps 2` pick the rows); its ratios are medians of the
+//! ratios per repetition (each densify run against the meshopt run next to it). `--share S` sets densify's
 //! `Partition::share` (how far the blocks go, in multiples of the budget).
 
 use densify::mesh::{frozen_faces, io, Topology};
@@ -361,6 +362,14 @@ fn scaling(
                         * 100.0
                 };
                 let (e_d, e_1, e_mo) = (err(out_d), err(out_1), err(out_mo));
+                // Ratios per repetition (runs next to each other in time), then their
+                // median: steadier on a shared machine than a ratio of medians.
+                let paired = |t: &[f64]| {
+                    let mut r: Vec<f64> = t.iter().zip(&mo).map(|(a, b)| a / b).collect();
+                    median(&mut r)
+                };
+                let ratios: Vec<f64> = by_threads.iter().map(|t| paired(t)).collect();
+                let r1 = paired(&one);
                 let (t1, tmo) = (median(&mut one), median(&mut mo));
                 let fl = nf as f64 * (nf as f64).log2();
                 for (k, &t) in threads.iter().enumerate() {
@@ -368,8 +377,8 @@ fn scaling(
                     println!(
                         "| {name} | {nf} | {target} | {t} | {td:.0} | {t1:.0} | {tmo:.0} | {:.2} | \
                          {:.2} | {:.1} | {e_d:.5} / {e_1:.5} / {e_mo:.5} |",
-                        td / tmo,
-                        t1 / tmo,
+                        ratios[k],
+                        r1,
                         td / fl * 1e6
                     );
                 }

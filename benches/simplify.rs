@@ -1,7 +1,7 @@
 //! Simplification benchmark against meshoptimizer, same meshes, targets and run.
 //!
 //! `cargo bench --bench simplify -- [--reps N] [--meshes a,b,...] [--frozen]
-//! [--share S] [--scaling [--threads 1,2] [--steps 0,1,2]]`
+//! [--share S] [--scaling [--threads 1,2] [--steps 0,1,2] [--keep 0.1,0.01]]`
 //!
 //! For each mesh of /work/shared/meshes (skipped when absent) and each target (10 %,
 //! 1 % and 1500 faces) it runs, interleaved and repeated (median time):
@@ -18,7 +18,8 @@
 //! lifted off their faces ([`densify::mesh::shapes::subdivide_lifted`], seeded), to
 //! 10 % and 1 %: densify on 1 and 2 threads (and `--threads a,b,..`), in one piece,
 //! and `simplify_with_update`, with the forward Metro mean error of each
-//! (`--meshes bunny` and `--steps 2` pick the rows); its ratios are medians of the
+//! (`--meshes bunny` and `--steps 2` pick the rows, `--keep 0.5` other targets, as
+//! fractions of the faces); its ratios are medians of the
 //! ratios per repetition (each densify run against the meshopt run next to it). `--share S` sets densify's
 //! `Partition::share` (how far the blocks go, in multiples of the budget).
 
@@ -174,7 +175,8 @@ fn main() {
     if args.iter().any(|a| a == "--scaling") {
         let threads: Vec<usize> = list_arg(&args, "--threads").unwrap_or_else(|| vec![1, 2]);
         let steps: Vec<usize> = list_arg(&args, "--steps").unwrap_or_else(|| vec![0, 1, 2]);
-        scaling(reps, &threads, &steps, only.as_deref(), share);
+        let keep: Vec<f64> = list_arg(&args, "--keep").unwrap_or_else(|| vec![0.1, 0.01]);
+        scaling(reps, &threads, &steps, &keep, only.as_deref(), share);
         return;
     }
     let dir = Path::new("/work/shared/meshes");
@@ -283,11 +285,13 @@ fn main() {
 }
 
 /// The thread-scaling table: `steps` are the subdivision levels (0: the mesh as it
-/// is, 1: ×4, 2: ×16), `only` the mesh names to run (all when `None`).
+/// is, 1: ×4, 2: ×16), `keep` the targets as fractions of the faces, `only` the mesh
+/// names to run (all when `None`).
 fn scaling(
     reps: usize,
     threads: &[usize],
     steps: &[usize],
+    keep: &[f64],
     only: Option<&[String]>,
     share: Option<f64>,
 ) {
@@ -319,7 +323,7 @@ fn scaling(
             }
             let nf = m.faces.len();
             let reference = Reference::new(&m).unwrap();
-            for target in [nf / 10, nf / 100] {
+            for target in keep.iter().map(|&k| (k * nf as f64).round() as usize) {
                 let mut one = Vec::new();
                 let mut mo = Vec::new();
                 let mut by_threads: Vec<Vec<f64>> = vec![Vec::new(); threads.len()];

@@ -122,7 +122,9 @@ fn the_error_stays_close_to_the_one_piece_run() {
         samples: Some(100_000),
         ..MetroOptions::default()
     };
-    for target in [4000, 1500, 400] {
+    // Half the faces (a first LOD level) too: the blocks then go most of the way, the
+    // global pass being left a seventh of the removals' share, not half of them.
+    for target in [10_240, 4000, 1500, 400] {
         let err = |opts: &SimplifyOptions| {
             let out = simplify(&m, &[], opts).unwrap();
             let r = reference.compare(&out.mesh, &metro).unwrap();

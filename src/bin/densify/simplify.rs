@@ -76,6 +76,8 @@ pub struct Args {
     block_faces: usize,
     /// How far the parallel blocks go: the first round to S times the budget, the
     /// second to (1 + S) / 2 times (at least 1; higher leaves more to the global pass).
+    /// Above an eighth of the faces, the part above the budget is scaled down to a
+    /// seventh of the faces to remove.
     #[arg(long, default_value_t = densify::simplify::Partition::default().share, value_name = "S")]
     block_share: f64,
     /// Output mesh; the format follows the extension.

@@ -18,9 +18,11 @@
 //!    on a border and is locked while the blocks run;
 //! 3. each block becomes a [`Simplifier`] of its own (local numbering, the global
 //!    quadrics, flags, input normals and frozen faces), run in parallel under the
-//!    strict drift rule: phase A takes it to 4 and 2 times its part of
-//!    [`Partition::share`] × the budget (or half and a quarter of the way there, when
-//!    nearer) and notes the cost reached at each; phase B collapses, in every block,
+//!    strict drift rule: phase A takes it to 4 and 2 times its part of the goal, the
+//!    budget plus ([`Partition::share`] − 1) × the room (the budget, or a seventh of
+//!    the faces to remove when that is less: a budget above an eighth of the faces),
+//!    or half and a quarter of the way there, when nearer, and notes the cost reached
+//!    at each; phase B collapses, in every block,
 //!    everything cheaper than one cost bound at which those cost curves (a power law
 //!    per block) add up to the goal, as the global greedy order would;
 //! 4. the state is rebuilt from the blocks' results, renumbered to what is left (so
@@ -28,12 +30,16 @@
 //!    faces, so every value is gathered from its owner (border vertices did not
 //!    change);
 //! 5. a second round does 1–4 again with the cuts along the second-longest axis of
-//!    each part, towards 1.25 × the budget (for the default share): the strips of
-//!    full-resolution faces along the first round's cuts now lie inside blocks;
+//!    each part, with half the first round's room (1.25 × the budget for the default
+//!    share): the strips of full-resolution faces along the first round's cuts now
+//!    lie inside blocks;
 //! 6. the global loop continues from there with every check.
 //!
 //! No block goes below its proportional part of the budget itself, whatever the cost
-//! bound, so the global pass always has at least the budget to work down from.
+//! bound, so the global pass always has at least the budget to work down from. The
+//! blocks stop at the goal plus their faces with a border vertex (which they cannot
+//! remove), so a round is skipped when that leaves it less than a tenth of the faces
+//! to take off (typically the second round of a goal near the face count).
 //!
 //! The result depends on the blocks, not on the threads: it is the same on any number
 //! of threads. Normals and UVs go with their vertices (attribute quadrics included);
@@ -55,9 +61,11 @@ pub struct Partition {
     /// to its face count divided by this, and runs in one piece when that is below 2.
     /// 0 turns partitioning off.
     pub block_faces: usize,
-    /// How far the blocks go: the first round aims at `share` times the budget, the
-    /// second at `(1 + share) / 2` times (at least 1), and the global pass does the
-    /// rest. Higher leaves more to the global greedy order (slower).
+    /// How far the blocks go: the first round aims at the budget plus `share - 1`
+    /// times the room, the second at half that much above the budget, and the global
+    /// pass does the rest. The room is the budget, or a seventh of the faces to remove
+    /// when that is less (a budget above an eighth of the faces). Higher leaves more to
+    /// the global greedy order (slower).
     pub share: f64,
 }
 
@@ -178,24 +186,29 @@ impl<'m> Simplifier<'m> {
     /// ran.
     pub(super) fn run_blocks(&mut self, target: usize) -> bool {
         let share = self.opts.partition.share;
-        let Some(k) = self.block_round(target, share, 0) else {
+        // What the global pass is left: (share - 1) × the budget, or that share of a
+        // seventh of the faces to remove when less (a budget above an eighth of the
+        // faces; a first LOD level at half the faces would otherwise leave half of its
+        // collapses to the serial pass).
+        let room = (target as f64).min(self.live.saturating_sub(target) as f64 / 7.0);
+        let goal = |share: f64| target as f64 + (share - 1.0) * room;
+        let Some(k) = self.block_round(target, goal(share), 0) else {
             return false;
         };
         self.blocks = k;
         // A second round cut along other axes: the first round's strips along its
         // cuts now lie inside blocks, so it can go nearer the budget.
-        if let Some(k2) = self.block_round(target, 1.0 + 0.5 * (share - 1.0), 1) {
+        if let Some(k2) = self.block_round(target, goal(1.0 + 0.5 * (share - 1.0)), 1) {
             log::debug!("second round: {k2} blocks, {} faces left", self.live);
         }
         true
     }
 
-    /// One round of the block stage towards `share` × `target`, the cuts choosing the
-    /// `axis_rank`-th longest axis of each part (0: the longest). Returns the number
-    /// of blocks, or `None` when the round does not apply.
-    fn block_round(&mut self, target: usize, share: f64, axis_rank: usize) -> Option<usize> {
+    /// One round of the block stage towards `goal` faces (at least `target`), the cuts
+    /// choosing the `axis_rank`-th longest axis of each part (0: the longest). Returns
+    /// the number of blocks, or `None` when the round does not apply.
+    fn block_round(&mut self, target: usize, goal: f64, axis_rank: usize) -> Option<usize> {
         let part = self.opts.partition;
-        let goal = share * target as f64;
         // No more blocks than leave each at least MIN_GOAL faces of the goal: a block
         // brought lower works against its locked border.
         let most = 1usize << ((goal / MIN_GOAL).max(1.0).log2().floor() as u32).min(12);
@@ -210,6 +223,24 @@ impl<'m> Simplifier<'m> {
         let t0 = std::time::Instant::now();
         let (blocks, block_of, rank) = self.split(k, axis_rank);
         let owner = self.owners(&block_of);
+        // The blocks stop at the goal plus their faces with a border vertex (which they
+        // cannot remove): a round expected to take less than a tenth of the faces off
+        // is not worth its cut and sewing.
+        let on_border = self
+            .conn
+            .faces
+            .par_iter()
+            .zip(&self.conn.alive)
+            .with_min_len(CHUNK)
+            .filter(|&(t, &a)| a && t.iter().any(|&v| owner[v as usize] == BORDER))
+            .count();
+        let gain = self.live as f64 - goal - on_border as f64;
+        if gain < 0.1 * self.live as f64 {
+            log::debug!(
+                "blocks: round skipped ({on_border} faces on the borders, {gain:.0} faces to gain)"
+            );
+            return None;
+        }
         let (own, _) = block_lists(&owner, k);
         let local: Vec<AtomicU32> = (0..self.pos.len())
             .map(|_| AtomicU32::new(u32::MAX))

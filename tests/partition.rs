@@ -181,19 +181,42 @@ fn small_meshes_and_seams_run_in_one_piece_attributes_in_blocks() {
 }
 
 #[test]
-fn an_incremental_run_continues_from_the_blocks() {
-    // The first target runs the blocks; later targets continue in one piece, with the
-    // state consistent throughout.
+fn an_incremental_run_cuts_blocks_again_where_they_apply() {
+    // An LOD chain: the first target runs 8 blocks; the second, from 6000 faces,
+    // 4 blocks again (the state renumbered, the queue built anew); the third, from
+    // 3000 faces (below twice the block size), continues in one piece. The state stays
+    // consistent throughout, and every level's error stays close to a one-piece
+    // chain's.
     let m = bumpy_sphere();
-    let opts = small_blocks(6000);
-    let mut s = Simplifier::new(&m, &[], &opts).unwrap();
-    for target in [6000, 3000, 1000] {
+    let reference = Reference::new(&m).unwrap();
+    let metro = MetroOptions {
+        samples: Some(100_000),
+        ..MetroOptions::default()
+    };
+    let mut s = Simplifier::new(&m, &[], &small_blocks(6000)).unwrap();
+    let mut whole = Simplifier::new(&m, &[], &one_piece(6000)).unwrap();
+    for (target, blocks) in [(6000, 8), (3000, 4), (1000, 4)] {
         s.run_to(target, &mut |_| true).unwrap();
         s.check_state().unwrap();
         let out = s.snapshot();
-        assert_eq!(out.blocks, 8);
+        assert_eq!(out.blocks, blocks, "{target}");
         assert!(out.faces_out <= target && out.faces_out + 2 >= target);
         check_result(&m, &[], &out).unwrap();
+        whole.run_to(target, &mut |_| true).unwrap();
+        let one = whole.snapshot();
+        let e = |o: &densify::simplify::Simplified| {
+            reference
+                .compare(&o.mesh, &metro)
+                .unwrap()
+                .relative
+                .forward
+                .mean
+        };
+        let (parted, single) = (e(&out), e(&one));
+        assert!(
+            parted <= 1.05 * single,
+            "{target} faces: {parted:e} in blocks, {single:e} in one piece"
+        );
     }
 }
 

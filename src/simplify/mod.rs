@@ -260,7 +260,9 @@ pub struct Simplified {
     /// Number of collapses performed.
     pub collapses: usize,
     /// Number of parallel blocks the run started with (1: one piece; see
-    /// [`Partition`]).
+    /// [`Partition`]). In an incremental run (an LOD chain), those of the latest
+    /// block stage: each call cuts blocks again when its target leaves enough to
+    /// collapse.
     pub blocks: usize,
 }
 

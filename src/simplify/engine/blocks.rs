@@ -241,6 +241,9 @@ impl<'m> Simplifier<'m> {
             );
             return None;
         }
+        // From here the round runs: a queue left by an earlier call goes (the state is
+        // renumbered below), and with it the refusals the cut would copy.
+        self.drop_queue();
         let (own, _) = block_lists(&owner, k);
         let local: Vec<AtomicU32> = (0..self.pos.len())
             .map(|_| AtomicU32::new(u32::MAX))

@@ -124,12 +124,12 @@ pub struct Simplifier<'m> {
     /// Set once the queue ran dry under the strict drift rule: from then on only the
     /// plain flip test applies (see [`ANCESTOR_MIN_COS`]).
     relaxed: bool,
-    /// Whether the queue has been built (it is, on the first [`Simplifier::run_to`],
-    /// after the block stage if there is one).
+    /// Whether the queue is built (on the first [`Simplifier::run_to`], after the
+    /// block stage if there is one, and again after a later block stage).
     queued: bool,
     /// A block of a partitioned run: no second stage (the global pass has it).
     single_stage: bool,
-    /// Number of blocks the block stage used (1: none).
+    /// Number of blocks of the latest block stage's first round (1: none ran).
     blocks: usize,
     /// After the block stage the state is renumbered to what is left: the input
     /// vertex of every vertex and the input face of every face slot (empty: the
@@ -258,11 +258,15 @@ impl<'m> Simplifier<'m> {
         self.target = target;
         self.stopped_by_error = false;
         let faces_in = self.mesh.faces.len();
+        // The block stage runs wherever it applies: before the queue is first built,
+        // and on a later call (the next level of an LOD chain) with enough left to
+        // collapse. The state is renumbered then, and the queue built anew.
+        if self.run_blocks(target) {
+            self.queued = false;
+            self.report(target, faces_in, progress)?;
+        }
         if !self.queued {
             self.queued = true;
-            if self.run_blocks(target) {
-                self.report(target, faces_in, progress)?;
-            }
             let t0 = std::time::Instant::now();
             self.requeue_all();
             log::trace!("queue of {} faces built in {:?}", self.live, t0.elapsed());

@@ -412,16 +412,22 @@ impl<'m> Simplifier<'m> {
         }
     }
 
-    /// Plans every edge from scratch (all entries current, no refusals kept): the
-    /// initial queue and the second stage. The plans are independent pure functions
-    /// of the state, computed in parallel and collected in edge order, so the queue is
-    /// the same on any thread count.
-    pub(super) fn requeue_all(&mut self) {
+    /// Forgets the queue and the refusals (every edge to be planned again).
+    pub(super) fn drop_queue(&mut self) {
+        self.queue = Queue::default();
         self.last = None;
         self.dead = 0;
         self.refusals.clear();
         self.refused_at.iter_mut().for_each(|h| *h = NIL);
         self.flags.iter_mut().for_each(|f| *f &= !REFUSED);
+    }
+
+    /// Plans every edge from scratch (all entries current, no refusals kept): the
+    /// initial queue and the second stage. The plans are independent pure functions
+    /// of the state, computed in parallel and collected in edge order, so the queue is
+    /// the same on any thread count.
+    pub(super) fn requeue_all(&mut self) {
+        self.drop_queue();
         /// Vertices planned per task (one output vector each).
         const CHUNK: u32 = 2048;
         let chunks: Vec<Vec<Entry>> = {

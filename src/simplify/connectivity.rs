@@ -32,7 +32,7 @@ impl Connectivity {
     }
 
     /// The same from incidence lists already built for `faces` (the faces of `v` are
-    /// `refs[offsets[v]..offsets[v + 1]]`, as [`vertex_faces`] gives them).
+    /// `refs[offsets[v]..offsets[v + 1]]`, as the topology's vertex → face table has them).
     pub fn from_lists(
         faces: Vec<[u32; 3]>,
         corners: Vec<[u32; 3]>,

@@ -323,7 +323,7 @@ fn scaling(
             }
             let nf = m.faces.len();
             let reference = Reference::new(&m).unwrap();
-            for target in keep.iter().map(|&k| (k * nf as f64).round() as usize) {
+            for target in keep.iter().map(|&k| (k * nf as f64) as usize) {
                 let mut one = Vec::new();
                 let mut mo = Vec::new();
                 let mut by_threads: Vec<Vec<f64>> = vec![Vec::new(); threads.len()];

@@ -239,7 +239,8 @@ fn a_share_below_one_is_refused() {
 #[test]
 fn unfreezing_after_the_blocks_releases_the_faces_it_names() {
     // The LOD chain: frozen patches, a first level through the blocks, then part of
-    // the frozen set released (input face ids) and a coarser level.
+    // the frozen set released (input face ids) and a coarser level, through blocks
+    // again.
     let m = bumpy_sphere();
     let topo = Topology::build(&m).unwrap();
     let frozen = frozen_faces(&topo, &[], &[10, 3000, 7000, 9000], 2).unwrap();
@@ -261,6 +262,9 @@ fn unfreezing_after_the_blocks_releases_the_faces_it_names() {
         still[f as usize] = true;
     }
     let second = s.snapshot();
+    // The second level cut blocks again (2, from 5000 faces), over the faces still
+    // frozen.
+    assert_eq!(second.blocks, 2);
     check_result(&m, &still, &second).unwrap();
     assert!(second.faces_out <= 1500 && second.faces_out + 2 >= 1500);
     assert!(s.unfreeze(&[m.faces.len() as u32]).is_err());

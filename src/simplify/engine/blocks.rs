@@ -46,7 +46,7 @@
 //! meshes with seams (several render copies of one position) run in one piece, their
 //! corners being tracked over the whole mesh.
 
-use super::setup::Parts;
+use super::setup::{Parts, CHUNK};
 use super::{repeats_vertex, Simplifier, LOCKED, NIL, REMOVED};
 use crate::mesh::Mesh;
 use crate::simplify::connectivity::Connectivity;
@@ -374,7 +374,7 @@ impl<'m> Simplifier<'m> {
         bisect(&mut sample, k, axis_rank, 0, &mut cuts);
         let block_of: Vec<u32> = (0..nf as u32)
             .into_par_iter()
-            .with_min_len(4096)
+            .with_min_len(CHUNK)
             .map(|f| {
                 if !self.conn.alive[f as usize] {
                     return u32::MAX;
@@ -398,7 +398,7 @@ impl<'m> Simplifier<'m> {
     fn owners(&self, block_of: &[u32]) -> Vec<u32> {
         (0..self.pos.len() as u32)
             .into_par_iter()
-            .with_min_len(4096)
+            .with_min_len(CHUNK)
             .map(|v| {
                 let mut o = NONE;
                 for &f in self.conn.vertex_faces(v) {
@@ -735,16 +735,13 @@ fn block_lists(block_of: &[u32], k: usize) -> (Vec<Vec<u32>>, Vec<u32>) {
 /// `values[i]` for every `i` of `ids`, in that order.
 fn gather<T: Copy + Send + Sync>(values: &[T], ids: &[u32]) -> Vec<T> {
     ids.par_iter()
-        .with_min_len(4096)
+        .with_min_len(CHUNK)
         .map(|&i| values[i as usize])
         .collect()
 }
 
 /// Fewest faces of the goal per block (see [`Simplifier::run_blocks`]).
 const MIN_GOAL: f64 = 256.0;
-
-/// Face slots per parallel task in the split.
-const CHUNK: usize = 4096;
 
 /// Sampled centroids per block for the cuts.
 const SAMPLE_PER_BLOCK: usize = 512;

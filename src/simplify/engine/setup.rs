@@ -22,8 +22,9 @@ use crate::simplify::SimplifyOptions;
 use crate::{Error, Result};
 use rayon::prelude::*;
 
-/// Items per parallel task in the per-face and per-vertex passes.
-const CHUNK: usize = 4096;
+/// Items per parallel task in the per-face and per-vertex passes (here and in the
+/// block stage's cut and sewing).
+pub(super) const CHUNK: usize = 4096;
 
 /// The state a [`Simplifier`] starts from: per weld vertex and per face slot of the
 /// mesh it reads and writes. Faces that are not `alive` are gone (collapsed away by an

@@ -113,17 +113,7 @@ impl Topology {
                 n
             )));
         }
-        // Serial: one streaming pass, which measured 5 times faster than rayon's
-        // position_first over the same faces (2 against 10 ms at 1.1M faces).
-        let bad = mesh
-            .faces
-            .iter()
-            .position(|f| f.iter().any(|&v| v as usize >= n));
-        if let Some(fi) = bad {
-            let v = mesh.faces[fi]
-                .into_iter()
-                .find(|&v| v as usize >= n)
-                .unwrap_or(0);
+        if let Some((fi, v)) = super::validate::index_out_of_range(&mesh.faces, n) {
             return Err(Error::input(format!(
                 "face {fi} refers to vertex {v}, but the mesh has {n} vertices"
             )));

@@ -359,12 +359,10 @@ fn check_writable(mesh: &Mesh) -> Result<()> {
             )));
         }
     }
-    for (fi, f) in mesh.faces.iter().enumerate() {
-        if let Some(&v) = f.iter().find(|&&v| v as usize >= n) {
-            return Err(Error::input(format!(
-                "cannot write: face {fi} refers to vertex {v}, but the mesh has {n} vertices"
-            )));
-        }
+    if let Some((fi, v)) = crate::mesh::validate::index_out_of_range(&mesh.faces, n) {
+        return Err(Error::input(format!(
+            "cannot write: face {fi} refers to vertex {v}, but the mesh has {n} vertices"
+        )));
     }
     match crate::mesh::first_fatal(mesh) {
         Some(f) => Err(Error::input(format!("cannot write: {f}"))),

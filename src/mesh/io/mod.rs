@@ -463,6 +463,16 @@ mod tests {
     }
 
     #[test]
+    fn a_face_index_out_of_range_is_not_written() {
+        let m = Mesh::from_triangles(vec![[0.0; 3]; 3], vec![[0, 1, 2], [2, 1, 7]]);
+        let e = check_writable(&m).unwrap_err().to_string();
+        assert!(
+            e.contains("cannot write: face 1 refers to vertex 7, but the mesh has 3 vertices"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn atomic_write_replaces_whole_file_and_leaves_no_temp() {
         let dir = std::env::temp_dir().join(format!("densify-atomic-{}", std::process::id()));
         fs::create_dir_all(&dir).unwrap();

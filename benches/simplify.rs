@@ -19,8 +19,8 @@
 //! 10 % and 1 %: densify on 1 and 2 threads (and `--threads a,b,..`), in one piece,
 //! and `simplify_with_update`, with the forward Metro mean error of each
 //! (`--meshes bunny` and `--steps 2` pick the rows, `--keep 0.5` other targets, as
-//! fractions of the faces); its ratios are medians of the
-//! ratios per repetition (each densify run against the meshopt run next to it). `--share S` sets densify's
+//! fractions of the faces); its ratios are medians of the ratios per repetition (each
+//! densify run against the meshopt run next to it). `--share S` sets densify's
 //! `Partition::share` (how far the blocks go, in multiples of the budget).
 
 use densify::mesh::{frozen_faces, io, Topology};
@@ -159,6 +159,15 @@ fn value_arg<T: std::str::FromStr>(args: &[String], flag: &str) -> Option<T> {
     args.get(i + 1)?.parse().ok()
 }
 
+/// densify's options for `target` faces, with `--share` when given.
+fn densify_options(target: usize, share: Option<f64>) -> SimplifyOptions {
+    let mut opts = SimplifyOptions::default().faces(target);
+    if let Some(x) = share {
+        opts.partition.share = x;
+    }
+    opts
+}
+
 /// The comma-separated list after `flag` (items that do not parse are skipped).
 fn list_arg<T: std::str::FromStr>(args: &[String], flag: &str) -> Option<Vec<T>> {
     let i = args.iter().position(|a| a == flag)?;
@@ -225,10 +234,7 @@ fn main() {
                     }
                 })
                 .collect();
-            let mut opts = SimplifyOptions::default().faces(target);
-            if let Some(x) = share {
-                opts.partition.share = x;
-            }
+            let opts = densify_options(target, share);
             let one_piece = SimplifyOptions {
                 partition: Partition::OFF,
                 ..opts.clone()
@@ -327,10 +333,7 @@ fn scaling(
                 let mut one = Vec::new();
                 let mut mo = Vec::new();
                 let mut by_threads: Vec<Vec<f64>> = vec![Vec::new(); threads.len()];
-                let mut opts = SimplifyOptions::default().faces(target);
-                if let Some(x) = share {
-                    opts.partition.share = x;
-                }
+                let opts = densify_options(target, share);
                 let one_piece = SimplifyOptions {
                     partition: Partition::OFF,
                     ..opts.clone()

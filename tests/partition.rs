@@ -142,7 +142,7 @@ fn the_error_stays_close_to_the_one_piece_run() {
 }
 
 #[test]
-fn small_meshes_and_seams_run_in_one_piece_attributes_in_blocks() {
+fn small_meshes_run_in_one_piece_attributes_in_blocks() {
     // 20 480 faces with blocks of 16 384: below twice the block size.
     let m = bumpy_sphere();
     let big_blocks = SimplifyOptions {
@@ -171,13 +171,78 @@ fn small_meshes_and_seams_run_in_one_piece_attributes_in_blocks() {
         let l = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
         assert!((l - 1.0).abs() < 1e-4, "{n:?}");
     }
-    // A UV seam (render copies of one position): one piece whatever the size.
+}
+
+/// Every face's UVs on one side of the seam `cut_uv_seam` cuts (left: u below 1).
+fn faces_keep_to_one_side(out: &Mesh) -> Result<(), String> {
+    let uv = out.uvs.as_ref().unwrap();
+    for (i, f) in out.faces.iter().enumerate() {
+        let left = f.iter().filter(|&&v| uv[v as usize][0] < 1.0).count();
+        if left != 0 && left != 3 {
+            return Err(format!("face {i} has corners on both sides of the seam"));
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn seams_go_into_the_blocks_and_hold() {
+    // A UV seam down the middle of a bumpy grid, which the block cuts cross.
     let mut seamed = grid(100, |x, y| 0.05 * (9.0 * x).sin() * (7.0 * y).cos());
     let uvs = seamed.positions.iter().map(|p| [p[0], p[1]]).collect();
-    cut_uv_seam(&mut seamed, 100, uvs);
-    let out = simplify(&seamed, &[], &small_blocks(2000)).unwrap();
-    assert_eq!(out.blocks, 1);
-    check_result(&seamed, &[], &out).unwrap();
+    let copies = cut_uv_seam(&mut seamed, 100, uvs);
+    let seam: Vec<u32> = copies.iter().filter(|&&c| c != u32::MAX).copied().collect();
+    let topo = Topology::build(&seamed).unwrap();
+    // Frozen patches on the seam and off it.
+    let frozen = frozen_faces(&topo, &[], &[50, 3050, 7000, seam[20]], 2).unwrap();
+    for target in [6000, 2000] {
+        let out = simplify(&seamed, &frozen, &small_blocks(target)).unwrap();
+        assert_eq!(out.blocks, 8, "{target}");
+        check_result(&seamed, &frozen, &out).unwrap_or_else(|e| panic!("{target}: {e}"));
+        faces_keep_to_one_side(&out.mesh).unwrap_or_else(|e| panic!("{target}: {e}"));
+        assert!(out.faces_out <= target && out.faces_out + 2 >= target);
+        // The seam is still cut: some vertices keep two render copies.
+        let welded = out.mesh.welded_faces();
+        let roots: std::collections::HashSet<u32> = welded.iter().flatten().copied().collect();
+        assert!(out.mesh.positions.len() > roots.len(), "{target}");
+        // Close to the one-piece run, which keeps the seam too. (Blocks of this size
+        // cost the same grid without the seam 3–6 % of error.)
+        let whole = simplify(&seamed, &frozen, &one_piece(target)).unwrap();
+        faces_keep_to_one_side(&whole.mesh).unwrap();
+        let reference = Reference::new(&seamed).unwrap();
+        let metro = MetroOptions {
+            samples: Some(100_000),
+            ..MetroOptions::default()
+        };
+        let e = |m: &Mesh| reference.compare(m, &metro).unwrap().relative.forward.mean;
+        let (parted, one) = (e(&out.mesh), e(&whole.mesh));
+        assert!(
+            parted <= 1.08 * one,
+            "{target}: {parted:e} in blocks, {one:e} in one piece"
+        );
+    }
+    // An LOD chain over the seam: blocks on two levels, the renumbered state's
+    // corners copies of their vertices throughout.
+    let mut chain = Simplifier::new(&seamed, &frozen, &small_blocks(6000)).unwrap();
+    for (target, blocks) in [(6000, 8), (2500, 4)] {
+        chain.run_to(target, &mut |_| true).unwrap();
+        chain
+            .check_state()
+            .unwrap_or_else(|e| panic!("{target}: {e}"));
+        let out = chain.snapshot();
+        assert_eq!(out.blocks, blocks, "{target}");
+        check_result(&seamed, &frozen, &out).unwrap_or_else(|e| panic!("{target}: {e}"));
+        faces_keep_to_one_side(&out.mesh).unwrap_or_else(|e| panic!("{target}: {e}"));
+    }
+    // The same result on any number of threads, seams and all.
+    let opts = small_blocks(1500);
+    let one = run_on(1, &seamed, &[], &opts);
+    for t in [2, 3] {
+        let other = run_on(t, &seamed, &[], &opts);
+        assert_eq!(one.faces, other.faces, "{t} threads");
+        assert_eq!(one.positions, other.positions, "{t} threads");
+        assert_eq!(one.uvs, other.uvs, "{t} threads");
+    }
 }
 
 #[test]

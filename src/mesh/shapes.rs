@@ -10,6 +10,10 @@
 //!
 //! `subdivide`: the same 1-to-4 midpoint split of any mesh (no projection), which keeps
 //! the input vertices' indices (ground truth and frozen sets stay valid on the result).
+//!
+//! `box_uv_atlas`: texture coordinates by box projection, one chart per dominant axis
+//! of the face normals, which splits every vertex on a chart border into render copies
+//! (the seams a real texture atlas has).
 
 use super::Mesh;
 
@@ -254,6 +258,80 @@ pub fn subdivide_lifted(mesh: &Mesh, lift: f32, seed: u64) -> Mesh {
     Mesh::from_triangles(pos, faces)
 }
 
+/// `mesh` (faces taken by weld id) with UVs from a box projection: every face goes to
+/// the chart of its normal's dominant axis and sign (six charts, side by side in a 3 × 2
+/// atlas), its corners projected onto the chart's other two axes and scaled into the
+/// chart's cell by the bounding box. A vertex gets one render copy per chart among its
+/// faces, welded to its first copy; copies after the first are appended in order of
+/// first use. The result has seams wherever two charts meet.
+pub fn box_uv_atlas(mesh: &Mesh) -> Mesh {
+    let faces = mesh.welded_faces();
+    let (lo, hi) = mesh.positions.iter().fold(
+        ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
+        |(lo, hi), p| {
+            (
+                std::array::from_fn(|d| lo[d].min(p[d])),
+                std::array::from_fn(|d| hi[d].max(p[d])),
+            )
+        },
+    );
+    let ext: [f32; 3] = std::array::from_fn(|d| (hi[d] - lo[d]).max(f32::MIN_POSITIVE));
+    let n = mesh.positions.len();
+    // (vertex, chart) → render copy; the first copy of a vertex is the vertex itself.
+    let mut first = vec![u8::MAX; n];
+    let mut copies = std::collections::HashMap::new();
+    let mut positions = mesh.positions.clone();
+    let mut weld: Vec<u32> = (0..n as u32).collect();
+    let mut uvs = vec![[0.0f32; 2]; n];
+    let mut out = Vec::with_capacity(faces.len());
+    for t in &faces {
+        let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
+        let e1: [f32; 3] = std::array::from_fn(|d| b[d] - a[d]);
+        let e2: [f32; 3] = std::array::from_fn(|d| c[d] - a[d]);
+        let nrm = [
+            e1[1] * e2[2] - e1[2] * e2[1],
+            e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0],
+        ];
+        let axis = (0..3)
+            .max_by(|&i, &j| nrm[i].abs().total_cmp(&nrm[j].abs()))
+            .unwrap_or(0);
+        let chart = (2 * axis + usize::from(nrm[axis] < 0.0)) as u8;
+        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+        let cell = [f32::from(chart % 3), f32::from(chart / 3)];
+        let uv_of = |p: [f32; 3]| {
+            [
+                (cell[0] + (p[u] - lo[u]) / ext[u]) / 3.0,
+                (cell[1] + (p[v] - lo[v]) / ext[v]) / 2.0,
+            ]
+        };
+        out.push(t.map(|x| {
+            let xi = x as usize;
+            if first[xi] == u8::MAX {
+                first[xi] = chart;
+                uvs[xi] = uv_of(positions[xi]);
+            }
+            if first[xi] == chart {
+                return x;
+            }
+            *copies.entry((x, chart)).or_insert_with(|| {
+                positions.push(positions[xi]);
+                uvs.push(uv_of(positions[xi]));
+                weld.push(x);
+                (positions.len() - 1) as u32
+            })
+        }));
+    }
+    Mesh {
+        positions,
+        uvs: Some(uvs),
+        faces: out,
+        weld,
+        file_vertex_count: n,
+        ..Mesh::default()
+    }
+}
+
 /// SplitMix64 step (Steele, Lea & Flood 2014).
 fn splitmix(x: u64) -> u64 {
     let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
@@ -317,6 +395,57 @@ mod tests {
                 assert!(n[0] * c[0] as f64 + n[1] * c[1] as f64 + n[2] * c[2] as f64 > 0.0);
             }
         }
+    }
+
+    #[test]
+    fn the_box_atlas_splits_vertices_only_along_chart_borders() {
+        let m0 = icosphere(3, 1.0);
+        let m = box_uv_atlas(&m0);
+        let n = m0.positions.len();
+        assert_eq!(
+            m.welded_faces(),
+            m0.faces,
+            "welded, the faces are the input's"
+        );
+        assert!(m.positions.len() > n, "six charts meet: there are seams");
+        assert_eq!(m.weld.len(), m.positions.len());
+        let uv = m.uvs.as_ref().unwrap();
+        for (r, &root) in m.weld.iter().enumerate() {
+            assert!((root as usize) < n && m.weld[root as usize] == root);
+            assert_eq!(m.positions[r], m.positions[root as usize]);
+            assert!(uv[r].iter().all(|c| (0.0..=1.0).contains(c)), "{:?}", uv[r]);
+        }
+        // One chart per face: its three corners in one cell of the 3 × 2 atlas.
+        let in_cell = |r: u32, i: u32, j: u32| {
+            let [u, v] = uv[r as usize];
+            (i as f32 / 3.0..=(i + 1) as f32 / 3.0).contains(&u)
+                && (j as f32 / 2.0..=(j + 1) as f32 / 2.0).contains(&v)
+        };
+        let mut copies = std::collections::HashMap::<u32, Vec<u32>>::new();
+        for f in &m.faces {
+            assert!((0..6).any(|c| f.iter().all(|&r| in_cell(r, c % 3, c / 3))));
+            for &r in f {
+                copies.entry(m.weld[r as usize]).or_default().push(r);
+            }
+        }
+        // Copies of one vertex are used and hold distinct coordinates (distinct charts).
+        assert_eq!(
+            copies.values().map(|c| c.len()).sum::<usize>(),
+            3 * m.faces.len()
+        );
+        let mut used = 0;
+        for list in copies.values_mut() {
+            list.sort_unstable();
+            list.dedup();
+            used += list.len();
+            for (i, &x) in list.iter().enumerate() {
+                for &y in &list[i + 1..] {
+                    assert_ne!(uv[x as usize], uv[y as usize]);
+                }
+            }
+        }
+        assert_eq!(used, m.positions.len(), "every copy is used");
+        assert!(Topology::build(&m).unwrap().is_closed_manifold());
     }
 
     #[test]

@@ -69,9 +69,9 @@ pub struct Args {
     /// of the whole UV extent costs like this many bounding-box diagonals.
     #[arg(long, default_value_t = densify::simplify::DEFAULT_UV_WEIGHT)]
     uv_weight: f64,
-    /// Faces per parallel block, about: meshes of at least twice this many faces (and
-    /// no seams) are cut into blocks whose interiors collapse in parallel, in two
-    /// rounds, before one global pass (0: always one piece).
+    /// Faces per parallel block, about: meshes of at least twice this many faces are
+    /// cut into blocks whose interiors collapse in parallel, in two rounds, before one
+    /// global pass (0: always one piece).
     #[arg(long, default_value_t = densify::simplify::Partition::default().block_faces, value_name = "N")]
     block_faces: usize,
     /// How far the parallel blocks go: the first round to S times the budget, the

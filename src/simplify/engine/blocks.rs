@@ -42,9 +42,12 @@
 //! to take off (typically the second round of a goal near the face count).
 //!
 //! The result depends on the blocks, not on the threads: it is the same on any number
-//! of threads. Normals and UVs go with their vertices (attribute quadrics included);
-//! meshes with seams (several render copies of one position) run in one piece, their
-//! corners being tracked over the whole mesh.
+//! of threads. Normals and UVs go with their vertices (attribute quadrics included).
+//! On a mesh with seams (several render copies of one position) a render copy goes
+//! with its weld vertex: into the block that owns it, locked with it on a border. A
+//! block numbers its vertices and their copies in one local range and tracks its
+//! faces' corners in it, as the whole mesh would; collapses change neither the weld
+//! map nor a vertex's single copy, so the sewing renumbers the state's own.
 
 use super::setup::{Parts, CHUNK};
 use super::{repeats_vertex, Simplifier, LOCKED, NIL, REMOVED};
@@ -111,10 +114,11 @@ const BORDER: u32 = u32::MAX - 1;
 /// A vertex with no live face.
 const NONE: u32 = u32::MAX;
 
-/// One block: the global ids of its vertices (ascending, with which of them are its
-/// own) and the mesh its simplifier borrows. A block's simplifier reads no more of that
-/// mesh than its normals and UVs (in local numbering) and that it has no seams: the
-/// mesh has no positions or faces of its own (they are in the block's [`Parts`]).
+/// One block: the global ids of its vertices and their render copies (ascending, with
+/// which of them are its own) and the mesh its simplifier borrows. A block's simplifier
+/// reads no more of that mesh than its normals, UVs and, with seams, its weld map and
+/// its faces' corners (all in local numbering): the mesh has no positions of its own,
+/// and its faces by weld id are in the block's [`Parts`].
 struct Block {
     mesh: Mesh,
     verts: Vec<u32>,
@@ -124,6 +128,8 @@ struct Block {
 /// A block's state after its run, to be sewn back.
 struct Done {
     parts: Parts,
+    /// Its faces' corners (render copies, local ids) on a mesh with seams.
+    corners: Vec<[u32; 3]>,
     normals: Option<Vec<[f32; 3]>>,
     uvs: Option<Vec<[f32; 2]>>,
     collapses: usize,
@@ -213,11 +219,8 @@ impl<'m> Simplifier<'m> {
         // brought lower works against its locked border.
         let most = 1usize << ((goal / MIN_GOAL).max(1.0).log2().floor() as u32).min(12);
         let k = part.blocks_for(self.live).min(most);
-        // Seams (render copies of one position) are tracked per face corner over the
-        // whole mesh: such meshes run in one piece.
-        let plain = self.mesh.weld.is_empty();
         // Nothing worth cutting for when the goal is most of what there is.
-        if k < 2 || !plain || goal >= 0.9 * self.live as f64 {
+        if k < 2 || goal >= 0.9 * self.live as f64 {
             return None;
         }
         let t0 = std::time::Instant::now();
@@ -327,6 +330,7 @@ impl<'m> Simplifier<'m> {
                 collapses: s.collapses,
                 max_cost: s.max_cost,
                 normals: s.normals.take(),
+                corners: std::mem::take(&mut s.conn.corners),
                 uvs: s.uvs.take(),
                 parts: s.into_parts(),
             })
@@ -394,12 +398,16 @@ impl<'m> Simplifier<'m> {
     }
 
     /// Step 2: the block owning each vertex (from its listed faces and `block_of`,
-    /// the block of every face), [`BORDER`] or [`NONE`].
+    /// the block of every face), [`BORDER`] or [`NONE`]; on a mesh with seams, every
+    /// render copy has the owner of its weld vertex.
     fn owners(&self, block_of: &[u32]) -> Vec<u32> {
+        let seams = !self.mesh.weld.is_empty();
         (0..self.pos.len() as u32)
             .into_par_iter()
             .with_min_len(CHUNK)
             .map(|v| {
+                // A render copy goes with its weld vertex (the owner of its faces).
+                let v = if seams { self.weld[v as usize] } else { v };
                 let mut o = NONE;
                 for &f in self.conn.vertex_faces(v) {
                     let b = block_of[f as usize];
@@ -428,10 +436,18 @@ impl<'m> Simplifier<'m> {
         owner: &[u32],
         local: &[AtomicU32],
     ) -> (Block, Parts) {
-        // Its border vertices: those of its faces it does not own.
+        // Its border vertices: those of its faces it does not own, with their render
+        // copies in the faces' corners when the mesh has seams.
+        let seams = !self.mesh.weld.is_empty();
+        let corners: &[[u32; 3]] = if seams { &self.conn.corners } else { &[] };
         let mut border: Vec<u32> = faces
             .iter()
-            .flat_map(|&f| self.conn.faces[f as usize])
+            .flat_map(|&f| {
+                let c = corners.get(f as usize).copied();
+                self.conn.faces[f as usize]
+                    .into_iter()
+                    .chain(c.into_iter().flatten())
+            })
             .filter(|&v| owner[v as usize] != b)
             .collect();
         border.sort_unstable();
@@ -464,13 +480,36 @@ impl<'m> Simplifier<'m> {
             .map(|&f| self.conn.faces[f as usize].map(lookup))
             .collect();
         let interior: Vec<bool> = verts.iter().map(|&v| owner[v as usize] == b).collect();
+        // With seams: the block's own weld map, corners and single copies, local.
+        let (weld, lcorners, single_wedge) = if seams {
+            let weld: Vec<u32> = verts
+                .iter()
+                .map(|&v| lookup(self.weld[v as usize]))
+                .collect();
+            let lcorners = faces
+                .iter()
+                .map(|&f| corners[f as usize].map(lookup))
+                .collect();
+            let single = |v: &u32| match self.single_wedge[*v as usize] {
+                r if r >= u32::MAX - 1 => r,
+                r => lookup(r),
+            };
+            let single_wedge = if self.single_wedge.is_empty() {
+                Vec::new()
+            } else {
+                verts.iter().map(single).collect()
+            };
+            (weld, lcorners, single_wedge)
+        } else {
+            ((0..verts.len() as u32).collect(), Vec::new(), Vec::new())
+        };
         let flags = verts
             .iter()
             .zip(&interior)
             .map(|(&v, &i)| self.flags[v as usize] | if i { 0 } else { LOCKED })
             .collect();
         let parts = Parts {
-            weld: (0..verts.len() as u32).collect(),
+            weld: weld.clone(),
             inert: lfaces.iter().map(repeats_vertex).collect(),
             alive: vec![true; faces.len()],
             pos: gather(&self.pos, &verts),
@@ -480,13 +519,17 @@ impl<'m> Simplifier<'m> {
             normal0: gather(&self.normal0, &faces),
             frozen_face: gather(&self.frozen_face, &faces),
             attr: self.attr.as_ref().map(|wq| wq.subset(&verts)),
-            single_wedge: Vec::new(),
+            single_wedge,
             lists: None,
             faces: lfaces,
         };
+        // The block's simplifier tracks corners (its mesh's faces) when its mesh has
+        // a weld map.
         let mesh = Mesh {
             normals: self.normals.as_deref().map(|a| gather(a, &verts)),
             uvs: self.uvs.as_deref().map(|a| gather(a, &verts)),
+            faces: lcorners,
+            weld: if seams { weld } else { Vec::new() },
             ..Mesh::default()
         };
         let block = Block {
@@ -545,10 +588,15 @@ impl<'m> Simplifier<'m> {
                 }
             })
             .collect();
-        // A live face in global vertex ids.
+        // A live face in global vertex ids, and its corners (with seams).
+        let seams = !self.mesh.weld.is_empty();
         let global = |f: u32| -> [u32; 3] {
             let (b, l) = slot(f);
             done[b].parts.faces[l].map(|x| cut[b].verts[x as usize])
+        };
+        let global_corners = |f: u32| -> [u32; 3] {
+            let (b, l) = slot(f);
+            done[b].corners[l].map(|x| cut[b].verts[x as usize])
         };
         let used: Vec<AtomicBool> = (0..self.pos.len())
             .into_par_iter()
@@ -557,6 +605,11 @@ impl<'m> Simplifier<'m> {
         face_input.par_iter().with_min_len(CHUNK).for_each(|&f| {
             for v in global(f) {
                 used[v as usize].store(true, Ordering::Relaxed);
+            }
+            if seams {
+                for r in global_corners(f) {
+                    used[r as usize].store(true, Ordering::Relaxed);
+                }
             }
         });
         let vertex_input: Vec<u32> = (0..used.len() as u32)
@@ -571,9 +624,18 @@ impl<'m> Simplifier<'m> {
             .with_min_len(CHUNK)
             .map(|&f| global(f).map(|v| vertex_compact[v as usize]))
             .collect();
+        let corners: Vec<[u32; 3]> = if seams {
+            face_input
+                .par_iter()
+                .with_min_len(CHUNK)
+                .map(|&f| global_corners(f).map(|r| vertex_compact[r as usize]))
+                .collect()
+        } else {
+            Vec::new()
+        };
         let unlisted: Vec<bool> = faces.iter().map(repeats_vertex).collect();
         let n = vertex_input.len();
-        self.conn = Connectivity::new(faces, Vec::new(), n, &unlisted);
+        self.conn = Connectivity::new(faces, corners, n, &unlisted);
         self.frozen_face = gather(&self.frozen_face, &face_input);
         self.normal0 = gather(&self.normal0, &face_input);
         // The value of every vertex left: its block's for a block's own vertex, the
@@ -594,7 +656,31 @@ impl<'m> Simplifier<'m> {
         if let Some(x) = &self.uvs {
             self.uvs = Some(from.pick(x, |d| d.uvs.as_deref()));
         }
-        self.weld = (0..n as u32).collect();
+        // Collapses change neither the weld map nor the single copies (a removed
+        // vertex's copies map onto the survivor's): both are the state's, renumbered.
+        let renumber = |r: u32| {
+            if r >= u32::MAX - 1 {
+                r
+            } else {
+                vertex_compact[r as usize]
+            }
+        };
+        self.weld = if seams {
+            vertex_input
+                .par_iter()
+                .with_min_len(CHUNK)
+                .map(|&v| vertex_compact[self.weld[v as usize] as usize])
+                .collect()
+        } else {
+            (0..n as u32).collect()
+        };
+        if !self.single_wedge.is_empty() {
+            self.single_wedge = vertex_input
+                .par_iter()
+                .with_min_len(CHUNK)
+                .map(|&v| renumber(self.single_wedge[v as usize]))
+                .collect();
+        }
         self.refused_at = vec![NIL; n];
         self.mark = vec![0; n];
         self.stamp = 0;

@@ -2,14 +2,18 @@
 //! quadrics vs meshoptimizer's attribute-aware simplifiers, same meshes, targets, run.
 //!
 //! `cargo run --release --example attr_bench -- [--reps N] [--meshes a,b,...]
-//!  [--samples N] [--weights N,UV] [--peers interp,attr,...] [--no-eval]`
+//!  [--files x.obj,...] [--samples N] [--weights N,UV] [--peers interp,attr,...]
+//!  [--no-eval]`
 //!
-//! For each mesh with UVs and/or normals in /work/shared/meshes (skipped when absent)
-//! and each target (10 %, 1 %, 1500 faces), interleaved and repeated (median time):
+//! For each mesh with UVs and/or normals in /work/shared/meshes (skipped when absent),
+//! or each of `--files` instead, and each target (10 %, 1 %, 1500 faces), interleaved
+//! and repeated (median time):
 //! - `interp`: densify with attribute weights 0 (geometry-only costs, attributes
 //!   interpolated along the collapsed edge);
 //! - `attr`: densify with attribute quadrics (weights from `--weights`, default the
 //!   library defaults);
+//! - `attr_1p`: the same in one piece (no parallel blocks; the same as `attr` below
+//!   twice the block size);
 //! - `mo_attr`: meshopt `simplify_with_attributes_and_locks` (vertices stay put);
 //! - `mo_upd`: meshopt `simplify_with_update` with the same attributes (optimal
 //!   positions and attributes).
@@ -32,7 +36,9 @@
 use densify::geom::{dot, sub};
 use densify::mesh::io;
 use densify::metro::{closest_point_on_triangle, Bvh, MetroOptions, Reference, Scratch};
-use densify::simplify::{simplify, SimplifyOptions, DEFAULT_NORMAL_WEIGHT, DEFAULT_UV_WEIGHT};
+use densify::simplify::{
+    simplify, Partition, SimplifyOptions, DEFAULT_NORMAL_WEIGHT, DEFAULT_UV_WEIGHT,
+};
 use densify::Mesh;
 use meshopt::{SimplifyOptions as MoOpts, VertexDataAdapter};
 use std::path::Path;
@@ -336,6 +342,10 @@ fn main() {
         value("--peers").map(|s| s.split(',').map(str::to_string).collect());
     let eval = !args.iter().any(|a| a == "--no-eval");
     let dir = Path::new("/work/shared/meshes");
+    let files: Vec<std::path::PathBuf> = match value("--files") {
+        Some(list) => list.split(',').map(Into::into).collect(),
+        None => MESHES.iter().map(|f| dir.join(f)).collect(),
+    };
     let metro_opts = MetroOptions {
         samples: Some(300_000),
         ..MetroOptions::default()
@@ -343,19 +353,19 @@ fn main() {
     println!("weights: normal {wn}, uv {wuv}; {nsamples} attribute samples");
     println!("| mesh | target | peer | faces | ms (median of {reps}) | fwd mean (% diag) | UV err (% UV extent) | normal err (°) |");
     println!("|---|---|---|---|---|---|---|---|");
-    for file in MESHES {
+    for path in &files {
+        let file = path.file_name().unwrap_or_default().to_string_lossy();
         if only
             .as_ref()
             .is_some_and(|o| !o.iter().any(|x| file.starts_with(x.as_str())))
         {
             continue;
         }
-        let path = dir.join(file);
         if !path.exists() {
             eprintln!("skipping {file}: not found");
             continue;
         }
-        let m = io::read(&path).unwrap();
+        let m = io::read(path).unwrap();
         let reference = Reference::new(&m).unwrap();
         let aref = AttrRef::new(&m, nsamples);
         let diag = m.bbox_diagonal();
@@ -391,9 +401,9 @@ fn main() {
         .map(|w| w as f32);
         let nf = m.faces.len();
         for (label, target) in [("10 %", nf / 10), ("1 %", nf / 100), ("1500", 1500.min(nf))] {
-            let peers = ["interp", "attr", "mo_attr", "mo_upd"];
-            let mut times = vec![Vec::new(); 4];
-            let mut outs: Vec<Option<(Mesh, Vec<u32>)>> = vec![None, None, None, None];
+            let peers = ["interp", "attr", "attr_1p", "mo_attr", "mo_upd"];
+            let mut times = vec![Vec::new(); peers.len()];
+            let mut outs: Vec<Option<(Mesh, Vec<u32>)>> = vec![None; peers.len()];
             for _ in 0..reps {
                 for (k, times) in times.iter_mut().enumerate() {
                     if peers_wanted
@@ -404,15 +414,18 @@ fn main() {
                     }
                     let t = Instant::now();
                     let o = match k {
-                        0 | 1 => {
+                        0..=2 => {
                             let w = if k == 0 { (0.0, 0.0) } else { (wn, wuv) };
-                            let opts = SimplifyOptions::default()
+                            let mut opts = SimplifyOptions::default()
                                 .faces(target)
                                 .attribute_weights(w.0, w.1);
+                            if k == 2 {
+                                opts.partition = Partition::OFF;
+                            }
                             let s = simplify(&m, &[], &opts).unwrap();
                             (s.mesh, s.vertex_origin)
                         }
-                        2 => {
+                        3 => {
                             let o = mo_attr(&m, target, &mo_w);
                             (o, (0..m.positions.len() as u32).collect())
                         }

@@ -964,6 +964,20 @@ typedef struct densify_simplify_options {
      * Metro samples per direction for `max_metro_error`; 0 (the default) means 50 000.
      */
     uint64_t metro_samples;
+    /**
+     * Faces per parallel block, about: a mesh of at least twice this many faces is
+     * cut into spatial blocks whose interiors collapse in parallel (in two rounds)
+     * before one global pass to the exact budget. The result depends on the blocks,
+     * never on the thread count. 0 runs every mesh in one piece. Default: 16 384.
+     * Appended with the next field.
+     */
+    uint64_t block_faces;
+    /**
+     * How far the blocks go: the first round to this times the budget, the second to
+     * half as far above it (at least 1; higher leaves more to the global pass, which
+     * is serial). Default: 1.5.
+     */
+    double block_share;
 } densify_simplify_options;
 
 /**
@@ -1008,6 +1022,11 @@ typedef struct densify_simplify_stats {
      * otherwise -1. Appended: a caller whose `size` ends before it does not get it.
      */
     double metro_error;
+    /**
+     * Parallel blocks the simplification was cut into (its first round); 1: one
+     * piece. Appended, like `metro_error`.
+     */
+    uint64_t blocks;
 } densify_simplify_stats;
 
 #ifdef __cplusplus

@@ -64,6 +64,16 @@ pub struct densify_simplify_options {
     pub metro_error_stat: u32,
     /// Metro samples per direction for `max_metro_error`; 0 (the default) means 50 000.
     pub metro_samples: u64,
+    /// Faces per parallel block, about: a mesh of at least twice this many faces is
+    /// cut into spatial blocks whose interiors collapse in parallel (in two rounds)
+    /// before one global pass to the exact budget. The result depends on the blocks,
+    /// never on the thread count. 0 runs every mesh in one piece. Default: 16 384.
+    /// Appended with the next field.
+    pub block_faces: u64,
+    /// How far the blocks go: the first round to this times the budget, the second to
+    /// half as far above it (at least 1; higher leaves more to the global pass, which
+    /// is serial). Default: 1.5.
+    pub block_share: f64,
 }
 
 // SAFETY: repr(C), `size: usize` first; integers, doubles, a C bool, a nullable
@@ -87,6 +97,8 @@ unsafe impl Versioned for densify_simplify_options {
             max_metro_error: 0.0,
             metro_error_stat: 0,
             metro_samples: 0,
+            block_faces: d.partition.block_faces as u64,
+            block_share: d.partition.share,
         }
     }
 }
@@ -138,6 +150,18 @@ pub(crate) fn to_options(
             return Err(Failure::arg(format!("`{name}` is {w}; it must be >= 0")));
         }
     }
+    if !(o.block_share.is_finite() && o.block_share >= 1.0) {
+        return Err(Failure::arg(format!(
+            "`block_share` is {}; it must be >= 1",
+            o.block_share
+        )));
+    }
+    let Ok(block_faces) = usize::try_from(o.block_faces) else {
+        return Err(Failure::arg(format!(
+            "`block_faces` is {}; it does not fit this platform's size_t",
+            o.block_faces
+        )));
+    };
     if !(o.min_normal_cos.is_finite() && (-1.0..=1.0).contains(&o.min_normal_cos)) {
         return Err(Failure::arg(format!(
             "`min_normal_cos` is {}; it must be in [-1, 1]",
@@ -157,7 +181,10 @@ pub(crate) fn to_options(
         min_normal_cos: o.min_normal_cos,
         normal_weight: o.normal_weight,
         uv_weight: o.uv_weight,
-        partition: crate::simplify::Partition::default(),
+        partition: crate::simplify::Partition {
+            block_faces,
+            share: o.block_share,
+        },
     })
 }
 
@@ -190,6 +217,7 @@ impl densify_simplified {
             max_collapse_cost: s.error,
             target_reached: s.target_reached,
             metro_error: metro_error.unwrap_or(-1.0),
+            blocks: s.blocks as u64,
         };
         densify_simplified {
             reason: s
@@ -228,6 +256,9 @@ pub struct densify_simplify_stats {
     /// With `max_metro_error`: the result's measured error (relative to the diagonal);
     /// otherwise -1. Appended: a caller whose `size` ends before it does not get it.
     pub metro_error: f64,
+    /// Parallel blocks the simplification was cut into (its first round); 1: one
+    /// piece. Appended, like `metro_error`.
+    pub blocks: u64,
 }
 
 // SAFETY: repr(C), `size: usize` first; only written.

@@ -595,6 +595,12 @@ static void test_simplify_and_metro(void) {
     o.uv_weight = NAN;
     CHECK_FAIL(densify_simplify(m, NULL, &o, &s), DENSIFY_ERROR_INVALID_ARGUMENT, "uv_weight");
     o = densify_simplify_options_default();
+    CHECK(o.block_faces == 16384 && o.block_share == 1.5);
+    o.block_share = 0.5;
+    CHECK_FAIL(densify_simplify(m, NULL, &o, &s), DENSIFY_ERROR_INVALID_ARGUMENT, "block_share");
+    o.block_share = INFINITY;
+    CHECK_FAIL(densify_simplify(m, NULL, &o, &s), DENSIFY_ERROR_INVALID_ARGUMENT, "block_share");
+    o = densify_simplify_options_default();
     /* a caller built against the header without `seam_weight` (smaller size) */
     o.size = offsetof(densify_simplify_options, seam_weight);
     o.seam_weight = -1; /* not read */
@@ -618,6 +624,23 @@ static void test_simplify_and_metro(void) {
     CHECK_FAIL(densify_simplify(big, NULL, &o, &s), DENSIFY_ERROR_CANCELLED, "cancel");
     CHECK(calls >= 2);
     CHECK(s == (densify_simplified *)SENTINEL);
+    /* Parallel blocks: 19602 faces in blocks of about 2048 are 8 blocks; the default
+     * (16384) and 0 run in one piece. Every run meets the budget. */
+    size_t block_faces[3] = {2048, 16384, 0}, blocks[3] = {8, 1, 1};
+    for (int i = 0; i < 3; i++) {
+        o = densify_simplify_options_default();
+        o.target_faces = 2000;
+        o.block_faces = block_faces[i];
+        CHECK(densify_simplify(big, NULL, &o, &s) == DENSIFY_OK);
+        densify_simplify_stats bs;
+        memset(&bs, 0, sizeof bs);
+        bs.size = sizeof bs;
+        CHECK(densify_simplified_stats(s, &bs) == DENSIFY_OK);
+        CHECK(bs.blocks == blocks[i] && bs.target_reached && bs.faces_out >= 1998);
+        densify_simplified_free(s);
+        s = (densify_simplified *)SENTINEL;
+    }
+    o = densify_simplify_options_default();
     densify_mesh_free(big);
 
     /* A real run: 100 faces, a frozen patch around the centre vertex 220. */

@@ -446,7 +446,7 @@ def frozen_faces(mesh: Mesh, vertices: npt.ArrayLike, rings: int = 1) -> "npt.ND
 class Simplified:
     """The result of :func:`simplify`: ``mesh`` (a :class:`Mesh` copy), ``stats``
     (dict: faces_in, faces_out, target_faces, frozen_faces, collapses,
-    max_collapse_cost, target_reached, metro_error), ``reason`` (str or None),
+    max_collapse_cost, target_reached, metro_error, blocks), ``reason`` (str or None),
     ``vertex_origin``, ``face_origin`` and ``frozen_faces`` (uint32 arrays)."""
 
     mesh: Mesh
@@ -511,6 +511,8 @@ def simplify(
     max_metro_error: Optional[float] = None,
     error_stat: str = "mean",
     metro_samples: Optional[int] = None,
+    block_faces: Optional[int] = None,
+    block_share: Optional[float] = None,
 ) -> Simplified:
     """Quadric edge collapse to ``target_faces`` (>= 1; when None, ``ratio`` in (0, 1]
     of the faces), keeping the ``rings``-ring faces around ``frozen_vertices`` (or the
@@ -523,6 +525,12 @@ def simplify(
     within it, measured with ``metro_samples`` samples per direction (default 50 000);
     a given ``target_faces`` is then a floor (none when omitted), and
     ``stats["metro_error"]`` holds the measured value.
+
+    A mesh of at least twice ``block_faces`` faces (default 16 384; 0: always one
+    piece) is cut into spatial blocks collapsed in parallel, the first round to
+    ``block_share`` (>= 1, default 1.5) times the budget, before one global pass;
+    ``stats["blocks"]`` says how many (1: one piece). The result never depends on the
+    thread count.
 
     >>> out = densify.simplify(mesh, target_faces=300)
     >>> out.stats["faces_out"] <= 300, out.mesh.face_count == out.stats["faces_out"]
@@ -547,6 +555,10 @@ def simplify(
             o.target_faces = 1
     elif metro_samples is not None or error_stat != "mean":
         raise ValueError("error_stat and metro_samples apply only with max_metro_error")
+    if block_faces is not None:
+        o.block_faces = _int(block_faces, "block_faces", 0, _lib.U64_MAX)
+    if block_share is not None:
+        o.block_share = _float(block_share, "block_share", 1.0)
     if frozen_vertices is not None and frozen_faces is not None:
         raise ValueError("give frozen_vertices or frozen_faces, not both")
     r = _int(rings, "rings", 0, _lib.U32_MAX)

@@ -163,6 +163,8 @@ class SimplifyOptions(ctypes.Structure):
         ("max_metro_error", ctypes.c_double),
         ("metro_error_stat", ctypes.c_uint32),
         ("metro_samples", ctypes.c_uint64),
+        ("block_faces", ctypes.c_uint64),
+        ("block_share", ctypes.c_double),
     ]
 
 
@@ -179,6 +181,7 @@ class SimplifyStats(ctypes.Structure):
         ("max_collapse_cost", ctypes.c_double),
         ("target_reached", ctypes.c_bool),
         ("metro_error", ctypes.c_double),
+        ("blocks", ctypes.c_uint64),
     ]
 
 

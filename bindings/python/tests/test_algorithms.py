@@ -118,6 +118,22 @@ def test_simplify_within_a_metro_error():
         densify.simplify(m, max_metro_error=0.01, error_stat="median")
 
 
+def test_parallel_blocks_are_a_setting_and_a_statistic():
+    m = grid(100, bump=0.1)  # 19602 faces: 8 blocks of about 2048
+    runs = {bf: densify.simplify(m, target_faces=2000, block_faces=bf) for bf in (2048, 0)}
+    assert runs[2048].stats["blocks"] == 8 and runs[0].stats["blocks"] == 1
+    assert densify.simplify(m, target_faces=2000).stats["blocks"] == 1  # below 2 x 16384
+    for s in runs.values():
+        assert s.stats["target_reached"] and 1998 <= s.stats["faces_out"] <= 2000
+    # the blocks cost little error against one piece
+    e = {bf: densify.metro(m, s.mesh, samples=50000)["forward_mean"] for bf, s in runs.items()}
+    assert e[2048] <= 1.1 * e[0], e
+    # a share of 1 sends the blocks down to the budget itself: 2000 faces are enough
+    # for 4 blocks of at least 256 (a share of 1.5, a goal of 3000: 8)
+    low = densify.simplify(m, target_faces=2000, block_faces=2048, block_share=1.0)
+    assert low.stats["blocks"] == 4 and 1998 <= low.stats["faces_out"] <= 2000
+
+
 def test_progress_can_cancel_and_exceptions_propagate():
     m = grid(100, bump=0.1)  # 19602 faces: progress is reported every few thousand collapses
     seen = []

@@ -109,6 +109,10 @@ BAD = [
     (lambda m: densify.simplify(m, max_metro_error=0.01, error_stat="median"), ValueError, "error_stat"),
     (lambda m: densify.simplify(m, max_metro_error=0.01, metro_samples=0), ValueError, "metro_samples"),
     (lambda m: densify.simplify(m, target_faces=10, metro_samples=1000), ValueError, "only with max_metro_error"),
+    (lambda m: densify.simplify(m, target_faces=10, block_share=0.5), ValueError, "block_share"),
+    (lambda m: densify.simplify(m, target_faces=10, block_share=float("nan")), ValueError, "block_share"),
+    (lambda m: densify.simplify(m, target_faces=10, block_faces=-1), ValueError, "block_faces"),
+    (lambda m: densify.simplify(m, target_faces=10, block_faces=2.5), TypeError, "block_faces"),
     (lambda m: densify.simplify([1, 2, 3], target_faces=10), TypeError, "mesh"),
     # metro
     (lambda m: densify.metro(m, "b"), TypeError, "approximation"),

@@ -974,8 +974,8 @@ typedef struct densify_simplify_options {
     uint64_t block_faces;
     /**
      * How far the blocks go: the first round to this times the budget, the second to
-     * half as far above it (at least 1; higher leaves more to the global pass, which
-     * is serial). Default: 1.5.
+     * a tenth as far above it (at least 1; higher leaves more to the global pass,
+     * which is serial). Default: 1.5.
      */
     double block_share;
 } densify_simplify_options;

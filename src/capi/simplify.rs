@@ -71,8 +71,8 @@ pub struct densify_simplify_options {
     /// Appended with the next field.
     pub block_faces: u64,
     /// How far the blocks go: the first round to this times the budget, the second to
-    /// half as far above it (at least 1; higher leaves more to the global pass, which
-    /// is serial). Default: 1.5.
+    /// a tenth as far above it (at least 1; higher leaves more to the global pass,
+    /// which is serial). Default: 1.5.
     pub block_share: f64,
 }
 

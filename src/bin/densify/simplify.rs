@@ -75,7 +75,8 @@ pub struct Args {
     #[arg(long, default_value_t = densify::simplify::Partition::default().block_faces, value_name = "N")]
     block_faces: usize,
     /// How far the parallel blocks go: the first round to S times the budget, the
-    /// second to (1 + S) / 2 times (at least 1; higher leaves more to the global pass).
+    /// second to 1 + (S - 1) / 10 times (at least 1; higher leaves more to the global
+    /// pass).
     /// Above an eighth of the faces, the part above the budget is scaled down to a
     /// seventh of the faces to remove.
     #[arg(long, default_value_t = densify::simplify::Partition::default().share, value_name = "S")]

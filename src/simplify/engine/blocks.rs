@@ -30,9 +30,11 @@
 //!    faces, so every value is gathered from its owner (border vertices did not
 //!    change);
 //! 5. a second round does 1–4 again with the cuts along the second-longest axis of
-//!    each part, with half the first round's room (1.25 × the budget for the default
-//!    share): the strips of full-resolution faces along the first round's cuts now
-//!    lie inside blocks;
+//!    each part, with a tenth of the first round's room (1.05 × the budget for the
+//!    default share): the strips of full-resolution faces along the first round's
+//!    cuts now lie inside blocks, and what the blocks can still take off costs the
+//!    serial global pass three times as much per collapse (its arrays are beyond the
+//!    caches);
 //! 6. the global loop continues from there with every check.
 //!
 //! No block goes below its proportional part of the budget itself, whatever the cost
@@ -65,7 +67,7 @@ pub struct Partition {
     /// 0 turns partitioning off.
     pub block_faces: usize,
     /// How far the blocks go: the first round aims at the budget plus `share - 1`
-    /// times the room, the second at half that much above the budget, and the global
+    /// times the room, the second at a tenth of that above the budget, and the global
     /// pass does the rest. The room is the budget, or a seventh of the faces to remove
     /// when that is less (a budget above an eighth of the faces). Higher leaves more to
     /// the global greedy order (slower).
@@ -203,8 +205,8 @@ impl<'m> Simplifier<'m> {
         };
         self.blocks = k;
         // A second round cut along other axes: the first round's strips along its
-        // cuts now lie inside blocks, so it can go nearer the budget.
-        if let Some(k2) = self.block_round(target, goal(1.0 + 0.5 * (share - 1.0)), 1) {
+        // cuts now lie inside blocks, so it can go nearly to the budget.
+        if let Some(k2) = self.block_round(target, goal(1.0 + 0.1 * (share - 1.0)), 1) {
             log::debug!("second round: {k2} blocks, {} faces left", self.live);
         }
         true

@@ -156,7 +156,15 @@ impl Record<'_> {
     }
     #[inline]
     fn quadric(&self) -> Quadric {
-        Quadric(std::array::from_fn(|k| self.at(k)))
+        // One pass over each slice (no per-entry branch on the second wedge).
+        let mut q = [0.0; 10];
+        q.copy_from_slice(&self.a[..10]);
+        if let Some(b) = self.b {
+            for (x, y) in q.iter_mut().zip(&b[..10]) {
+                *x += y;
+            }
+        }
+        Quadric(q)
     }
     #[inline]
     fn gradient(&self, j: usize) -> [f64; 3] {

@@ -3,7 +3,9 @@
 //! 1999), the queue pushes, and the refusal lists that give a refused edge another
 //! chance once its neighbourhood changes.
 
-use super::{Groups, Plan, Refusal, Simplifier, FROZEN, LOCKED, MAX_GROUPS, NIL, REFUSED, REMOVED};
+use super::{
+    Groups, Plan, Refusal, Simplifier, BOUNDARY, FROZEN, LOCKED, MAX_GROUPS, NIL, REFUSED, REMOVED,
+};
 use crate::geom::{dot, sub};
 use crate::simplify::attributes::{Record, WedgeQuadrics, MAX_DIMS};
 use crate::simplify::heap::Entry;
@@ -146,7 +148,42 @@ impl<'m> Simplifier<'m> {
     }
 
     /// Distinct live neighbours of `v` greater than `above`, ascending, into `out`.
+    /// A vertex that is neither locked nor on an open border has a closed,
+    /// consistently oriented fan (non-manifold and inconsistent parts are locked, and
+    /// collapses keep the link condition), so each neighbour follows `v` in exactly one
+    /// of its live faces: one read per face, and no duplicates to sort out.
     pub(super) fn neighbours_into(&self, v: u32, above: Option<u32>, out: &mut Vec<u32>) {
+        if self.flags[v as usize] & (LOCKED | BOUNDARY) != 0 {
+            return self.gathered_neighbours_into(v, above, out);
+        }
+        out.clear();
+        let lo = above.unwrap_or(0);
+        for &f in self.conn.vertex_faces(v) {
+            if self.conn.alive[f as usize] {
+                let t = self.conn.faces[f as usize];
+                let next = if t[0] == v {
+                    t[1]
+                } else if t[1] == v {
+                    t[2]
+                } else {
+                    t[0]
+                };
+                if above.is_none() || next > lo {
+                    out.push(next);
+                }
+            }
+        }
+        out.sort_unstable();
+        debug_assert!({
+            let mut all = Vec::new();
+            self.gathered_neighbours_into(v, above, &mut all);
+            all == *out
+        });
+    }
+
+    /// [`Simplifier::neighbours_into`] for any fan: every corner of every live face,
+    /// sorted and deduplicated.
+    fn gathered_neighbours_into(&self, v: u32, above: Option<u32>, out: &mut Vec<u32>) {
         out.clear();
         let lo = above.unwrap_or(0);
         for &f in self.conn.vertex_faces(v) {

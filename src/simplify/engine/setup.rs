@@ -423,40 +423,6 @@ impl<'m> Simplifier<'m> {
         self.flags.iter_mut().for_each(|f| *f &= !REFUSED);
     }
 
-    /// The distinct live neighbours of `v` above `v`, ascending, as
-    /// [`Simplifier::neighbours_into`] gives them. A vertex that is neither locked nor
-    /// on an open border has a closed, consistently oriented fan (non-manifold and
-    /// inconsistent parts are locked, and collapses keep the link condition), so each
-    /// neighbour follows `v` in exactly one of its live faces: one read per face, and
-    /// no duplicates to sort out.
-    fn later_neighbours_into(&self, v: u32, out: &mut Vec<u32>) {
-        if self.flags[v as usize] & (LOCKED | BOUNDARY) != 0 {
-            return self.neighbours_into(v, Some(v), out);
-        }
-        out.clear();
-        for &f in self.conn.vertex_faces(v) {
-            if self.conn.alive[f as usize] {
-                let t = self.conn.faces[f as usize];
-                let next = if t[0] == v {
-                    t[1]
-                } else if t[1] == v {
-                    t[2]
-                } else {
-                    t[0]
-                };
-                if next > v {
-                    out.push(next);
-                }
-            }
-        }
-        out.sort_unstable();
-        debug_assert!({
-            let mut all = Vec::new();
-            self.neighbours_into(v, Some(v), &mut all);
-            all == *out
-        });
-    }
-
     /// Plans every edge from scratch (all entries current, no refusals kept): the
     /// initial queue and the second stage. The plans are independent pure functions
     /// of the state, computed in parallel and collected in edge order, so the queue is
@@ -478,7 +444,7 @@ impl<'m> Simplifier<'m> {
                         if s.flags[v as usize] & REMOVED != 0 {
                             continue;
                         }
-                        s.later_neighbours_into(v, &mut nbrs);
+                        s.neighbours_into(v, Some(v), &mut nbrs);
                         for &x in &nbrs {
                             if let Some(p) = s.plan(v, x) {
                                 out.push(Entry {

@@ -492,14 +492,13 @@ impl<'m> Simplifier<'m> {
                 .iter()
                 .map(|&f| corners[f as usize].map(lookup))
                 .collect();
-            let single = |v: &u32| match self.single_wedge[*v as usize] {
-                r if r >= u32::MAX - 1 => r,
-                r => lookup(r),
-            };
             let single_wedge = if self.single_wedge.is_empty() {
                 Vec::new()
             } else {
-                verts.iter().map(single).collect()
+                verts
+                    .iter()
+                    .map(|&v| renumber_single(self.single_wedge[v as usize], lookup))
+                    .collect()
             };
             (weld, lcorners, single_wedge)
         } else {
@@ -510,8 +509,9 @@ impl<'m> Simplifier<'m> {
             .zip(&interior)
             .map(|(&v, &i)| self.flags[v as usize] | if i { 0 } else { LOCKED })
             .collect();
+        let mesh_weld = if seams { weld.clone() } else { Vec::new() };
         let parts = Parts {
-            weld: weld.clone(),
+            weld,
             inert: lfaces.iter().map(repeats_vertex).collect(),
             alive: vec![true; faces.len()],
             pos: gather(&self.pos, &verts),
@@ -531,7 +531,7 @@ impl<'m> Simplifier<'m> {
             normals: self.normals.as_deref().map(|a| gather(a, &verts)),
             uvs: self.uvs.as_deref().map(|a| gather(a, &verts)),
             faces: lcorners,
-            weld: if seams { weld } else { Vec::new() },
+            weld: mesh_weld,
             ..Mesh::default()
         };
         let block = Block {
@@ -660,13 +660,6 @@ impl<'m> Simplifier<'m> {
         }
         // Collapses change neither the weld map nor the single copies (a removed
         // vertex's copies map onto the survivor's): both are the state's, renumbered.
-        let renumber = |r: u32| {
-            if r >= u32::MAX - 1 {
-                r
-            } else {
-                vertex_compact[r as usize]
-            }
-        };
         self.weld = if seams {
             vertex_input
                 .par_iter()
@@ -680,7 +673,11 @@ impl<'m> Simplifier<'m> {
             self.single_wedge = vertex_input
                 .par_iter()
                 .with_min_len(CHUNK)
-                .map(|&v| renumber(self.single_wedge[v as usize]))
+                .map(|&v| {
+                    renumber_single(self.single_wedge[v as usize], |r| {
+                        vertex_compact[r as usize]
+                    })
+                })
                 .collect();
         }
         self.refused_at = vec![NIL; n];
@@ -818,6 +815,16 @@ fn block_lists(block_of: &[u32], k: usize) -> (Vec<Vec<u32>>, Vec<u32>) {
             }
         });
     (lists, rank)
+}
+
+/// A vertex's single render copy (see `Simplifier::single_wedge`) renumbered by `map`;
+/// the markers above every id (no face yet, several copies) stay as they are.
+fn renumber_single(r: u32, map: impl Fn(u32) -> u32) -> u32 {
+    if r >= u32::MAX - 1 {
+        r
+    } else {
+        map(r)
+    }
 }
 
 /// `values[i]` for every `i` of `ids`, in that order.

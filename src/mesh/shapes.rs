@@ -266,15 +266,7 @@ pub fn subdivide_lifted(mesh: &Mesh, lift: f32, seed: u64) -> Mesh {
 /// first use. The result has seams wherever two charts meet.
 pub fn box_uv_atlas(mesh: &Mesh) -> Mesh {
     let faces = mesh.welded_faces();
-    let (lo, hi) = mesh.positions.iter().fold(
-        ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
-        |(lo, hi), p| {
-            (
-                std::array::from_fn(|d| lo[d].min(p[d])),
-                std::array::from_fn(|d| hi[d].max(p[d])),
-            )
-        },
-    );
+    let (lo, hi) = mesh.bbox().unwrap_or(([0.0; 3], [0.0; 3]));
     let ext: [f32; 3] = std::array::from_fn(|d| (hi[d] - lo[d]).max(f32::MIN_POSITIVE));
     let n = mesh.positions.len();
     // (vertex, chart) → render copy; the first copy of a vertex is the vertex itself.
@@ -288,6 +280,9 @@ pub fn box_uv_atlas(mesh: &Mesh) -> Mesh {
         let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
         let e1: [f32; 3] = std::array::from_fn(|d| b[d] - a[d]);
         let e2: [f32; 3] = std::array::from_fn(|d| c[d] - a[d]);
+        // The f32 cross product, not `Mesh::face_normal` (f64): the two pick different
+        // charts for faces near a tie between two axes, and the benchmark files
+        // (`examples/uv_atlas`) are made with this one.
         let nrm = [
             e1[1] * e2[2] - e1[2] * e2[1],
             e1[2] * e2[0] - e1[0] * e2[2],

@@ -147,6 +147,12 @@ impl Topology {
                     // The fan test reads the faces the half-edges below read too: one
                     // pass over them while they are in cache.
                     let fs = vf(lo);
+                    // A closed, consistently oriented fan has one fan and only regular
+                    // edges: nothing to list when the regular ones are not kept.
+                    if tables == Tables::Irregular && closed_fan(&faces, fs, lo as u32) {
+                        out.first.push(out.edges.len() as u32);
+                        continue;
+                    }
                     if !fs.is_empty() && !one_fan(&faces, fs, lo as u32, &mut scratch) {
                         out.split_fans.push(lo as u32);
                     }
@@ -533,6 +539,45 @@ fn one_fan(
     }
     let root = find(parent, 0);
     (1..fs.len()).all(|i| find(parent, i) == root)
+}
+
+/// Whether the faces `fs` around `v` form one closed, consistently oriented fan: with
+/// `(a_i, b_i)` the two corners after `v` in face `i`, going from each face to the
+/// first face whose `a` is its `b` visits every face in one cycle back to the first.
+/// (A repeated `a` would never be reached at its later face.) Then the `a_i` are
+/// distinct and so are the `b_i`, every edge `v–x` lies in exactly two faces that run
+/// it in opposite directions (regular), and the faces are one fan. `false` when that does not hold, or for a
+/// face with a repeated corner, no faces or more than 32: the general tests decide.
+fn closed_fan(faces: &[[u32; 3]], fs: &[u32], v: u32) -> bool {
+    const MAX: usize = 32;
+    let k = fs.len();
+    if k == 0 || k > MAX {
+        return false;
+    }
+    let (mut a, mut b) = ([0u32; MAX], [0u32; MAX]);
+    for (i, &f) in fs.iter().enumerate() {
+        let t = faces[f as usize];
+        let (x, y) = if t[0] == v {
+            (t[1], t[2])
+        } else if t[1] == v {
+            (t[2], t[0])
+        } else {
+            (t[0], t[1])
+        };
+        if x == v || y == v || x == y {
+            return false;
+        }
+        (a[i], b[i]) = (x, y);
+    }
+    let (a, b) = (&a[..k], &b[..k]);
+    let mut i = 0;
+    for step in 1..=k {
+        match a.iter().position(|&x| x == b[i]) {
+            Some(j) if (j == 0) == (step == k) => i = j,
+            _ => return false,
+        }
+    }
+    true
 }
 
 /// Whether the faces `fs` around `v` form one fan (connected through edges at `v`),
@@ -1008,6 +1053,80 @@ mod tests {
             + lean.non_manifold_edges.len();
         assert_eq!(lean.edges.len(), listed);
         assert!(full.edges.len() > listed && lean.face_edges.is_empty());
+    }
+
+    #[test]
+    fn irregular_tables_agree_around_closed_fans() {
+        // Closed fans everywhere (an icosphere), then next to each irregularity: a
+        // flipped face, two spheres pinched at one vertex, a hole, a face repeated in
+        // the other orientation, and a face with a repeated vertex.
+        let sphere = crate::mesh::shapes::icosphere(2, 1.0);
+        let nv = sphere.positions.len() as u32;
+        let mut flipped = sphere.clone();
+        flipped.faces[7].swap(1, 2);
+        let mut pinched = sphere.clone();
+        let v0 = sphere.faces[0][0];
+        pinched
+            .positions
+            .extend(sphere.positions.iter().map(|p| [p[0] + 2.0, p[1], p[2]]));
+        // The copy's vertex v0 is the sphere's own: its link is two cycles.
+        pinched.faces.extend(
+            sphere
+                .faces
+                .iter()
+                .map(|t| t.map(|v| if v == v0 { v0 } else { v + nv })),
+        );
+        let mut holed = sphere.clone();
+        holed.faces.remove(3);
+        let mut doubled = sphere.clone();
+        let t = sphere.faces[5];
+        doubled.faces.push([t[0], t[2], t[1]]);
+        // A fin on edge p–q, listed first: from it, p's fan walks once round its ring
+        // and back into the ring (q is two faces' second corner), not to the fin.
+        let mut finned = sphere.clone();
+        let [p, q, _] = sphere.faces[0];
+        finned.positions.push([0.0, 0.0, 3.0]);
+        finned.faces.insert(0, [p, nv, q]);
+        let mut repeated = sphere.clone();
+        let t = sphere.faces[9];
+        repeated.faces.push([t[0], t[1], t[0]]);
+        let named = |t: &Topology, list: &[u32]| -> Vec<([u32; 2], Vec<u32>)> {
+            list.iter()
+                .map(|&e| (t.edges[e as usize], t.edge_faces(e).to_vec()))
+                .collect()
+        };
+        for (name, m, irregular) in [
+            ("sphere", &sphere, false),
+            ("flipped", &flipped, true),
+            ("pinched", &pinched, true),
+            ("holed", &holed, true),
+            ("doubled", &doubled, true),
+            ("finned", &finned, true),
+            ("repeated", &repeated, true),
+        ] {
+            let full = Topology::build_adjacency(m).unwrap();
+            let lean = Topology::build_irregular(m).unwrap();
+            let lists = |t: &Topology| {
+                [
+                    named(t, &t.boundary_edges),
+                    named(t, &t.inconsistent_edges),
+                    named(t, &t.non_manifold_edges),
+                ]
+            };
+            assert_eq!(lists(&full), lists(&lean), "{name}");
+            assert_eq!(
+                full.non_manifold_vertices, lean.non_manifold_vertices,
+                "{name}"
+            );
+            let found = lean.edges.len() + lean.non_manifold_vertices.len();
+            assert_eq!(found > 0, irregular, "{name}");
+        }
+        assert_eq!(
+            Topology::build_irregular(&pinched)
+                .unwrap()
+                .non_manifold_vertices,
+            vec![v0]
+        );
     }
 
     #[test]

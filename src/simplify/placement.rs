@@ -18,6 +18,7 @@ use crate::geom::{dot, sub};
 const FAR: f64 = 2.0;
 
 /// The placement of the merged vertex and its cost Q̄(v̄).
+#[inline]
 pub fn place(q: &Quadric, u: [f64; 3], w: [f64; 3]) -> ([f64; 3], f64) {
     let d = sub(u, w);
     let len2 = dot(d, d);

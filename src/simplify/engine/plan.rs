@@ -10,6 +10,7 @@ use crate::geom::{dot, sub};
 use crate::simplify::attributes::{Record, WedgeQuadrics, MAX_DIMS};
 use crate::simplify::heap::Entry;
 use crate::simplify::placement::place;
+use crate::simplify::quadric::Quadric;
 use crate::simplify::FreezeMode;
 
 impl<'m> Simplifier<'m> {
@@ -39,10 +40,7 @@ impl<'m> Simplifier<'m> {
             });
         }
         if let Some(wq) = &self.attr {
-            let gr = self.wedge_groups(a, b);
-            for &(ra, rb) in &gr.g[..gr.n] {
-                wq.add_eliminated(&Self::group_record(wq, ra, rb), &mut q);
-            }
+            self.add_wedge_groups(wq, a, b, &mut q);
         }
         let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
         let (p, cost) = place(&q, pa, pb);
@@ -59,6 +57,17 @@ impl<'m> Simplifier<'m> {
             cost,
             half: false,
         })
+    }
+
+    /// Adds to `q` the attribute quadrics of the wedge groups a collapse of (a, b)
+    /// merges, with the attributes eliminated (kept out of line: meshes without
+    /// attribute costs plan on a smaller stack frame).
+    #[inline(never)]
+    fn add_wedge_groups(&self, wq: &WedgeQuadrics, a: u32, b: u32, q: &mut Quadric) {
+        let gr = self.wedge_groups(a, b);
+        for &(ra, rb) in &gr.g[..gr.n] {
+            wq.add_eliminated(&Self::group_record(wq, ra, rb), q);
+        }
     }
 
     /// The wedge groups merged by collapsing edge (a, b) (see [`Groups`]).
@@ -125,6 +134,7 @@ impl<'m> Simplifier<'m> {
 
     /// Attribute cost of a half-edge collapse of w onto u at u's position `p`: u's
     /// attributes stay as they are, so each merged wedge is evaluated at them.
+    #[inline(never)]
     pub(super) fn fixed_attribute_cost(
         &self,
         wq: &WedgeQuadrics,

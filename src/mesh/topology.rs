@@ -10,7 +10,9 @@
 //! 3. classification, while the edges are merged: boundary edges (one face),
 //!    non-manifold edges (three or more), inconsistently oriented edges (two faces
 //!    traversing it the same way); then non-manifold vertices (incident faces forming
-//!    more than one fan around it);
+//!    more than one fan around it). For the irregular-only tables, a vertex whose
+//!    faces form one closed, consistently oriented fan (one walk of its link) is
+//!    skipped: all its edges are regular;
 //! 4. boundary loops by walking boundary half-edges, face-connected components by
 //!    union–find over vertices, and the Euler characteristic V − E + F of the
 //!    referenced vertices.

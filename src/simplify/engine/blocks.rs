@@ -52,7 +52,7 @@
 //! map nor a vertex's single copy, so the sewing renumbers the state's own.
 
 use super::setup::{Parts, CHUNK};
-use super::{repeats_vertex, Simplifier, LOCKED, NIL, REMOVED};
+use super::{repeats_vertex, Simplifier, LOCKED, NIL, NO_COPY, REMOVED};
 use crate::mesh::Mesh;
 use crate::simplify::connectivity::Connectivity;
 use crate::{Error, Result};
@@ -818,9 +818,9 @@ fn block_lists(block_of: &[u32], k: usize) -> (Vec<Vec<u32>>, Vec<u32>) {
 }
 
 /// A vertex's single render copy (see `Simplifier::single_wedge`) renumbered by `map`;
-/// the markers above every id (no face yet, several copies) stay as they are.
+/// the markers ([`NO_COPY`], [`super::SEVERAL_COPIES`], above every id) stay as they are.
 fn renumber_single(r: u32, map: impl Fn(u32) -> u32) -> u32 {
-    if r >= u32::MAX - 1 {
+    if r >= NO_COPY {
         r
     } else {
         map(r)

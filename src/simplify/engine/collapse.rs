@@ -3,7 +3,7 @@
 //! the survivor gained are planned, and the attributes of the survivor's render
 //! copies are refitted (attribute quadrics) or interpolated along the edge.
 
-use super::{Simplifier, BOUNDARY, FROZEN, REFUSED, REMOVED};
+use super::{Simplifier, BOUNDARY, FROZEN, NO_COPY, REFUSED, REMOVED};
 use crate::geom::{dot, sub};
 
 impl<'m> Simplifier<'m> {
@@ -210,7 +210,7 @@ impl<'m> Simplifier<'m> {
         wedges.clear();
         let single = match self.single_wedge.get(u as usize) {
             None => Some(u),
-            Some(&r) if r < u32::MAX - 1 => Some(r),
+            Some(&r) if r < NO_COPY => Some(r),
             _ => None,
         };
         wedges.extend(single);

@@ -38,6 +38,11 @@ const REFUSED: u8 = 16;
 /// End of a refusal list.
 const NIL: u32 = u32::MAX;
 
+/// [`Simplifier::single_wedge`] of a vertex no face has reached yet (during set-up).
+const NO_COPY: u32 = u32::MAX - 1;
+/// [`Simplifier::single_wedge`] of a vertex with several render copies (on a seam).
+const SEVERAL_COPIES: u32 = u32::MAX;
+
 /// A refused collapse of edge `(a, b)`, waiting for a change around either end. It is
 /// linked into the lists of both ends; whichever end changes first re-queues it.
 #[derive(Debug, Clone, Copy)]
@@ -111,7 +116,7 @@ pub struct Simplifier<'m> {
     /// attributes are interpolated along collapses).
     attr: Option<WedgeQuadrics>,
     /// With attribute quadrics on a mesh with seams: for every weld id, its only
-    /// render copy, or `u32::MAX` when it has several (a seam vertex). A collapse
+    /// render copy, or [`SEVERAL_COPIES`] when it has several (a seam vertex). A collapse
     /// maps the removed vertex's copies onto the survivor's, so a vertex with one
     /// copy keeps one.
     single_wedge: Vec<u32>,

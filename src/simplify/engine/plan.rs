@@ -4,7 +4,8 @@
 //! chance once its neighbourhood changes.
 
 use super::{
-    Groups, Plan, Refusal, Simplifier, BOUNDARY, FROZEN, LOCKED, MAX_GROUPS, NIL, REFUSED, REMOVED,
+    Groups, Plan, Refusal, Simplifier, BOUNDARY, FROZEN, LOCKED, MAX_GROUPS, NIL, NO_COPY, REFUSED,
+    REMOVED,
 };
 use crate::geom::{dot, sub};
 use crate::simplify::attributes::{Record, WedgeQuadrics, MAX_DIMS};
@@ -82,7 +83,7 @@ impl<'m> Simplifier<'m> {
             return gr;
         }
         let (sa, sb) = (self.single_wedge[a as usize], self.single_wedge[b as usize]);
-        if sa < u32::MAX - 1 && sb < u32::MAX - 1 {
+        if sa < NO_COPY && sb < NO_COPY {
             gr.push((sa, sb));
             return gr;
         }

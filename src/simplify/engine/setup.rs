@@ -11,7 +11,10 @@
 //! Steps 1–3 produce [`Parts`], the state a simplifier is made of; the partitioned
 //! run ([`super::blocks`]) cuts the parts of a big mesh into blocks and sews them back.
 
-use super::{repeats_vertex, Simplifier, BOUNDARY, FROZEN, LOCKED, NIL, REFUSED, REMOVED};
+use super::{
+    repeats_vertex, Simplifier, BOUNDARY, FROZEN, LOCKED, NIL, NO_COPY, REFUSED, REMOVED,
+    SEVERAL_COPIES,
+};
 use crate::geom::{cross, dot, dvec, sub, unit};
 use crate::mesh::{first_fatal, Mesh, Topology};
 use crate::simplify::attributes::{AttrSpace, WedgeQuadrics};
@@ -158,14 +161,14 @@ impl<'m> Simplifier<'m> {
             .map(|space| WedgeQuadrics::new(mesh, space, &pos, &faces, &inert));
         let mut single_wedge = Vec::new();
         if attr.is_some() && !mesh.weld.is_empty() {
-            single_wedge = vec![u32::MAX - 1; n];
+            single_wedge = vec![NO_COPY; n];
             for (t, c) in faces.iter().zip(&mesh.faces) {
                 for k in 0..3 {
                     let s = &mut single_wedge[t[k] as usize];
-                    if *s == u32::MAX - 1 {
+                    if *s == NO_COPY {
                         *s = c[k];
                     } else if *s != c[k] {
-                        *s = u32::MAX;
+                        *s = SEVERAL_COPIES;
                     }
                 }
             }

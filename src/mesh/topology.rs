@@ -543,38 +543,45 @@ fn one_fan(
     (1..fs.len()).all(|i| find(parent, i) == root)
 }
 
-/// Whether the faces `fs` around `v` form one closed, consistently oriented fan: with
-/// `(a_i, b_i)` the two corners after `v` in face `i`, going from each face to the
-/// first face whose `a` is its `b` visits every face in one cycle back to the first.
-/// (A repeated `a` would never be reached at its later face.) Then the `a_i` are
-/// distinct and so are the `b_i`, every edge `v–x` lies in exactly two faces that run
-/// it in opposite directions (regular), and the faces are one fan. `false` when that does not hold, or for a
-/// face with a repeated corner, no faces or more than 32: the general tests decide.
-fn closed_fan(faces: &[[u32; 3]], fs: &[u32], v: u32) -> bool {
-    const MAX: usize = 32;
-    let k = fs.len();
-    if k == 0 || k > MAX {
-        return false;
+/// Most faces around a vertex that [`closed_fan`] and [`single_fan`] walk.
+const FAN_MAX: usize = 32;
+
+/// The link of `v`: for each face of `fs`, its two corners after `v`, in order. `None`
+/// for more than [`FAN_MAX`] faces or a face with a repeated corner.
+fn link(faces: &[[u32; 3]], fs: &[u32], v: u32) -> Option<[[u32; 2]; FAN_MAX]> {
+    if fs.len() > FAN_MAX {
+        return None;
     }
-    let (mut a, mut b) = ([0u32; MAX], [0u32; MAX]);
-    for (i, &f) in fs.iter().enumerate() {
-        let t = faces[f as usize];
-        let (x, y) = if t[0] == v {
-            (t[1], t[2])
-        } else if t[1] == v {
-            (t[2], t[0])
-        } else {
-            (t[0], t[1])
-        };
-        if x == v || y == v || x == y {
-            return false;
+    let mut link = [[0u32; 2]; FAN_MAX];
+    for (l, &f) in link.iter_mut().zip(fs) {
+        let face = faces[f as usize];
+        let k = face.iter().position(|&x| x == v)?;
+        let (a, b) = (face[(k + 1) % 3], face[(k + 2) % 3]);
+        if a == v || b == v || a == b {
+            return None;
         }
-        (a[i], b[i]) = (x, y);
+        *l = [a, b];
     }
-    let (a, b) = (&a[..k], &b[..k]);
+    Some(link)
+}
+
+/// Whether the faces `fs` around `v` form one closed, consistently oriented fan: with
+/// `[a_i, b_i]` the [`link`] edge of face `i`, going from each face to the first face
+/// whose `a` is its `b` visits every face in one cycle back to the first. (A repeated
+/// `a` would never be reached at its later face.) Then the `a_i` are distinct and so
+/// are the `b_i`, every edge `v–x` lies in exactly two faces that run it in opposite
+/// directions (regular), and the faces are one fan. `false` when that does not hold,
+/// or without a link (no faces, more than [`FAN_MAX`], a repeated corner): the general
+/// tests decide.
+fn closed_fan(faces: &[[u32; 3]], fs: &[u32], v: u32) -> bool {
+    let k = fs.len();
+    let Some(link) = link(faces, fs, v).filter(|_| k > 0) else {
+        return false;
+    };
+    let link = &link[..k];
     let mut i = 0;
     for step in 1..=k {
-        match a.iter().position(|&x| x == b[i]) {
+        match link.iter().position(|l| l[0] == link[i][1]) {
             Some(j) if (j == 0) == (step == k) => i = j,
             _ => return false,
         }
@@ -586,22 +593,10 @@ fn closed_fan(faces: &[[u32; 3]], fs: &[u32], v: u32) -> bool {
 /// for a vertex on no non-manifold edge: each face contributes the edge of its link
 /// (its two other corners), every link vertex is in at most two link edges, and one
 /// walk in both directions from the first face must reach them all. `None` when the
-/// walk does not apply (a face with a repeated corner, more than 32 faces).
+/// walk does not apply (no [`link`]: a face with a repeated corner, more than
+/// [`FAN_MAX`] faces).
 fn single_fan(faces: &[[u32; 3]], fs: &[u32], v: u32) -> Option<bool> {
-    const MAX: usize = 32;
-    if fs.len() > MAX {
-        return None;
-    }
-    let mut link = [[0u32; 2]; MAX];
-    for (l, &f) in link.iter_mut().zip(fs) {
-        let face = faces[f as usize];
-        let k = face.iter().position(|&x| x == v)?;
-        let (a, b) = (face[(k + 1) % 3], face[(k + 2) % 3]);
-        if a == v || b == v || a == b {
-            return None;
-        }
-        *l = [a, b];
-    }
+    let link = link(faces, fs, v)?;
     let link = &link[..fs.len()];
     let mut seen = 1u64;
     for first in link[0] {
